@@ -1,0 +1,115 @@
+# raysift: SIMD ray stream tracing. `make test` and `make bench` install what they need.
+ARCH    ?= native
+OPT     ?= -O3
+CC      ?= gcc
+CXX     ?= g++
+BUILD   ?= build
+PREFIX  ?= /usr/local
+DESTDIR ?=
+SAN     ?=
+
+ifeq ($(CC),cc)
+CC := gcc
+endif
+
+# snprintf truncation into fixed buffers is intended (bounded messages and paths).
+WARN     := -Wall -Wextra -Werror -Wno-format-truncation
+BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC -fopenmp $(SAN)
+# Kernels: no FMA contraction, IEEE semantics (NaN and signed zero matter); see kernels/simd.h.
+KFLAGS   := -std=c11 $(WARN) $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
+DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
+CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
+LDLIBS   := -lembree3 -ltinygltf -lstdc++ -lm -fopenmp $(SAN)
+
+LIB_SRC    := kernels/api.c kernels/scene.c kernels/bvh_build.c
+# Width-generic kernel sources; each compiles once per width into suffixed symbols.
+KERNEL_W1  := kernels/trace_scalar.c
+LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o)
+
+DRV_C      := $(filter-out driver/main.c,$(wildcard driver/*.c))
+DRV_CXX    := $(wildcard driver/*.cpp)
+DRV_OBJ    := $(DRV_C:driver/%.c=$(BUILD)/drv/%.o) $(DRV_CXX:driver/%.cpp=$(BUILD)/drv/%.o)
+
+TEST_SRC   := $(wildcard tests/test_*.c)
+TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+TEST_SUP   := $(filter-out $(TEST_SRC),$(wildcard tests/*.c))
+TEST_SUP_OBJ := $(TEST_SUP:tests/%.c=$(BUILD)/tests/%.o)
+
+HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h)
+
+.PHONY: all deps test test-unit test-asan bench install clean help
+all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN)
+
+help:
+	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
+	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
+	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
+	@echo "make install    PREFIX=$(PREFIX) DESTDIR=...: header, libraries, raysift.pc, raysift"
+	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
+
+deps:
+	@sh tools/deps.sh test
+
+$(BUILD)/lib/%_w1.o: kernels/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(KFLAGS) -DRS_W=1 -c $< -o $@
+$(BUILD)/lib/%.o: kernels/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(KFLAGS) -c $< -o $@
+$(BUILD)/drv/%.o: driver/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -c $< -o $@
+$(BUILD)/drv/%.o: driver/%.cpp $(HEADERS)
+	@mkdir -p $(@D)
+	$(CXX) $(CXXFLAGS) -c $< -o $@
+$(BUILD)/tests/%.o: tests/%.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -Itests -c $< -o $@
+
+$(BUILD)/libraysift.a: $(LIB_OBJ)
+	@rm -f $@
+	ar rcs $@ $^
+$(BUILD)/libraysift.so: $(LIB_OBJ)
+	$(CC) -shared -fopenmp $(SAN) -Wl,-soname,libraysift.so.0 -o $@ $^ -lm
+$(BUILD)/raysift: $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a
+	$(CC) -o $@ $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+$(BUILD)/drv/main.o: driver/main.c $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -c $< -o $@
+$(BUILD)/tests/test_%: tests/test_%.c $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+
+# The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
+# subset under AddressSanitizer + UndefinedBehaviorSanitizer.
+test: deps
+	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory test-unit
+	@$(MAKE) --no-print-directory test-asan
+
+test-unit: all
+	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN)
+
+test-asan:
+	@$(MAKE) --no-print-directory BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" all
+	RAYSIFT_FAST=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+	  RAYSIFT=$(abspath build-asan/raysift) prove --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
+
+bench: 
+	@sh tools/deps.sh bench
+	@$(MAKE) --no-print-directory all
+	@sh bench/run.sh $(BUILD) $(if $(QUICK),quick,full)
+
+install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
+	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/raysift/scenes
+	install -m 644 include/raysift.h $(DESTDIR)$(PREFIX)/include/
+	install -m 644 $(BUILD)/libraysift.a $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/libraysift.so $(DESTDIR)$(PREFIX)/lib/libraysift.so.0
+	ln -sf libraysift.so.0 $(DESTDIR)$(PREFIX)/lib/libraysift.so
+	install -m 755 $(BUILD)/raysift $(DESTDIR)$(PREFIX)/bin/
+	install -m 644 scenes/*.scene $(DESTDIR)$(PREFIX)/share/raysift/scenes/
+	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(shell sed -n 's/^#define RAYSIFT_VERSION "\(.*\)"/\1/p' include/raysift.h)|' \
+	  tools/raysift.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/raysift.pc
+
+clean:
+	rm -rf build build-asan

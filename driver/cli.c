@@ -1,0 +1,111 @@
+/* Command-line helpers (see cli.h). */
+#include "cli.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+void cli_fail(const char *cmd, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "raysift%s%s: ", cmd ? " " : "", cmd ? cmd : "");
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    exit(2);
+}
+
+const char *cli_value(const char *cmd, int argc, char **argv, int *i)
+{
+    if (*i + 1 >= argc) cli_fail(cmd, "%s needs a value (see 'raysift %s --help')", argv[*i], cmd);
+    return argv[++*i];
+}
+
+unsigned long long cli_uint(const char *cmd, const char *opt, const char *s, unsigned long long lo,
+                            unsigned long long hi)
+{
+    char *end;
+    errno = 0;
+    if (*s < '0' || *s > '9') cli_fail(cmd, "%s expects a whole number %llu..%llu, got '%s'", opt, lo, hi, s);
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end || v < lo || v > hi)
+        cli_fail(cmd, "%s expects a whole number %llu..%llu, got '%s'", opt, lo, hi, s);
+    return v;
+}
+
+double cli_double(const char *cmd, const char *opt, const char *s, double lo, double hi)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v) || v < lo || v > hi)
+        cli_fail(cmd, "%s expects a number in [%g, %g], got '%s'", opt, lo, hi, s);
+    return v;
+}
+
+int cli_choice(const char *cmd, const char *opt, const char *s, const char *const *choices)
+{
+    char list[256] = "";
+    for (int i = 0; choices[i]; i++) {
+        if (strcmp(s, choices[i]) == 0) return i;
+        strncat(list, i ? "|" : "", sizeof list - strlen(list) - 1);
+        strncat(list, choices[i], sizeof list - strlen(list) - 1);
+    }
+    cli_fail(cmd, "%s expects one of %s, got '%s'", opt, list, s);
+}
+
+void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3])
+{
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", s);
+    for (char *p = buf; *p; p++)
+        if (*p == ',') *p = ' ';
+    char *p = buf, *end;
+    for (int k = 0; k < 3; k++) {
+        errno = 0;
+        double x = strtod(p, &end);
+        if (end == p || errno || !isfinite(x)) cli_fail(cmd, "%s expects three numbers \"x,y,z\", got '%s'", opt, s);
+        v[k] = (float)x;
+        p = end;
+    }
+    while (*p == ' ') p++;
+    if (*p) cli_fail(cmd, "%s expects three numbers \"x,y,z\", got '%s'", opt, s);
+}
+
+rs_mesh cli_mesh(const scene_data *sd)
+{
+    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    return m;
+}
+
+rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
+                         int quiet)
+{
+    char err[1024];
+    if (scene_load(arg, sd, quiet, err, sizeof err) != 0) cli_fail(cmd, "%s", err);
+    rs_build_options bo;
+    rs_build_options_default(&bo);
+    bo.threads = threads ? threads : 2;
+    rs_mesh m = cli_mesh(sd);
+    rs_scene *s = NULL;
+    rs_status st = rs_scene_create(&m, &bo, &s);
+    if (st != RS_OK) cli_fail(cmd, "%s: cannot build the scene: %s", arg, rs_status_string(st));
+    rs_scene_info info;
+    rs_scene_get_info(s, &info);
+    if (!quiet && (info.dropped_index || info.dropped_nonfinite))
+        fprintf(stderr, "raysift %s: warning: %s: dropped %zu triangles with out-of-range indices and %zu with NaN/Inf/huge vertices\n",
+                cmd, arg, info.dropped_index, info.dropped_nonfinite);
+    return s;
+}
+
+double cli_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}

@@ -1,0 +1,41 @@
+/* Command-line helpers shared by the raysift subcommands: every value is validated and a
+ * bad one ends the program with a message saying what was expected, and exit status 2. */
+#ifndef RS_CLI_H
+#define RS_CLI_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "raysift.h"
+#include "scene_data.h"
+
+/* Prints "raysift CMD: message" to stderr and exits with status 2. */
+void cli_fail(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3), noreturn));
+
+/* The value after option argv[*i] (advancing *i), or a failure naming the option. */
+const char *cli_value(const char *cmd, int argc, char **argv, int *i);
+/* Whole number in [lo, hi], or a failure naming the option and the range. */
+unsigned long long cli_uint(const char *cmd, const char *opt, const char *s, unsigned long long lo,
+                            unsigned long long hi);
+/* Finite number in [lo, hi]. */
+double cli_double(const char *cmd, const char *opt, const char *s, double lo, double hi);
+/* Index of s in the NULL-terminated list, or a failure listing the choices. */
+int cli_choice(const char *cmd, const char *opt, const char *s, const char *const *choices);
+/* "x y z" or "x,y,z" into v. */
+void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3]);
+
+/* Loads a scene argument and builds the library scene; fails with exit 2 on any error.
+   warn_drops prints how many triangles were dropped. */
+rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
+                         int quiet);
+/* The library's view of a scene_data mesh. */
+rs_mesh cli_mesh(const scene_data *sd);
+
+/* Monotonic wall-clock seconds. */
+double cli_now(void);
+
+int cmd_trace(int argc, char **argv);
+int cmd_info(int argc, char **argv);
+int cmd_rays(int argc, char **argv);
+int cmd_scenes(int argc, char **argv);
+
+#endif /* RS_CLI_H */

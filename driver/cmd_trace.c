@@ -1,0 +1,122 @@
+/* raysift trace: rays file in, hits file out, through any kernel. */
+#include "cli.h"
+#include "embree_ref.h"
+#include "rayfile.h"
+
+#include <libgen.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static const char *const kernels[] = { "scalar", "embree", NULL };
+static const char *const isects[] = { "watertight", "mt", NULL };
+static const char *const bounds[] = { "robust", "fast", NULL };
+static const char *const emodes[] = { "default", "robust", NULL };
+
+static void usage(void)
+{
+    printf("usage: raysift trace --scene S --rays IN --out OUT [options]\n"
+           "\n"
+           "Traces every ray of the RSRAYS01 file IN against scene S and writes one RSHITS01\n"
+           "record per ray to OUT (written atomically: on failure no OUT is left).\n"
+           "\n"
+           "  --scene S          a .glb/.gltf file, a manifest name (raysift scenes), or proc:SPEC\n"
+           "  --rays IN          input rays (RSRAYS01)\n"
+           "  --out OUT          output hits (RSHITS01)\n"
+           "  --kernel K         scalar (default: the reference kernel) | embree (Embree 3)\n"
+           "  --isect T          watertight (default, Woop et al. 2013) | mt (Moller-Trumbore)\n"
+           "  --bounds B         robust (default, Ize 2013) | fast (non-conservative slab test)\n"
+           "  --any-hit          stop at any hit (prim is some hit triangle), not the closest\n"
+           "  --threads N        OpenMP threads, 1..256 (default 2)\n"
+           "  --embree-mode M    default (default) | robust: Embree's RTC_SCENE_FLAG_ROBUST\n"
+           "  --embree-call C    1 (default) | 4 | 8 | 16 | 4c | 8c | 16c | 1M: the Embree call\n"
+           "                     (c = coherent flag); any-hit records the triangle only with 1\n"
+           "  --quiet            no summary line on stderr\n"
+           "\n"
+           "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n");
+}
+
+static void check_writable(const char *path)
+{
+    char buf[4096];
+    snprintf(buf, sizeof buf, "%s", path);
+    const char *dir = dirname(buf);
+    if (access(dir, W_OK) != 0) cli_fail("trace", "%s: cannot write: directory %s is not writable", path, dir);
+}
+
+int cmd_trace(int argc, char **argv)
+{
+    const char *scene = NULL, *in = NULL, *out = NULL;
+    int kernel = 0, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1;
+    unsigned threads = 2;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
+        else if (!strcmp(a, "--scene")) scene = cli_value("trace", argc, argv, &i);
+        else if (!strcmp(a, "--rays")) in = cli_value("trace", argc, argv, &i);
+        else if (!strcmp(a, "--out")) out = cli_value("trace", argc, argv, &i);
+        else if (!strcmp(a, "--kernel")) kernel = cli_choice("trace", a, cli_value("trace", argc, argv, &i), kernels);
+        else if (!strcmp(a, "--isect")) isect = cli_choice("trace", a, cli_value("trace", argc, argv, &i), isects);
+        else if (!strcmp(a, "--bounds")) bnd = cli_choice("trace", a, cli_value("trace", argc, argv, &i), bounds);
+        else if (!strcmp(a, "--embree-mode")) emode = cli_choice("trace", a, cli_value("trace", argc, argv, &i), emodes);
+        else if (!strcmp(a, "--embree-call")) {
+            const char *v = cli_value("trace", argc, argv, &i);
+            ecall = embree_call_parse(v);
+            if (ecall < 0) cli_fail("trace", "--embree-call expects one of 1|4|8|16|4c|8c|16c|1M, got '%s'", v);
+        }
+        else if (!strcmp(a, "--any-hit")) any = 1;
+        else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 256);
+        else if (!strcmp(a, "--quiet")) quiet = 1;
+        else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
+    }
+    if (!scene || !in || !out) cli_fail("trace", "--scene, --rays and --out are required (see 'raysift trace --help')");
+    check_writable(out);
+
+    char err[1024];
+    ray_buffer rb;
+    if (rayfile_read(in, &rb, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+    scene_data sd;
+    rs_scene *s = NULL;
+    embree_ref *e = NULL;
+    if (kernel == 1) {
+        if (scene_load(scene, &sd, quiet, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+        rs_mesh m = cli_mesh(&sd);
+        e = embree_ref_create(&m, emode == 1, any, threads, err, sizeof err);
+        if (!e) cli_fail("trace", "%s: %s", scene, err);
+    } else {
+        s = cli_load_scene("trace", scene, &sd, threads, quiet);
+    }
+    rs_hit *hits = malloc((rb.count ? rb.count : 1) * sizeof *hits);
+    if (!hits) cli_fail("trace", "%s: out of memory for %zu hits", in, rb.count);
+    rs_rays rays = ray_buffer_view(&rb);
+    double t0 = cli_now();
+    if (e) {
+        embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
+    } else {
+        rs_options opt;
+        rs_options_default(&opt);
+        opt.kernel = RS_KERNEL_SCALAR;
+        opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
+        opt.robust_bounds = bnd == 0;
+        opt.threads = threads;
+        rs_status st = any ? rs_trace_any(s, &rays, rb.count, hits, &opt)
+                           : rs_trace_closest(s, &rays, rb.count, hits, &opt);
+        if (st != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(st));
+    }
+    double dt = cli_now() - t0;
+    if (hitfile_write(out, hits, rb.count, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+    if (!quiet) {
+        size_t nh = 0;
+        for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
+        fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s, %u threads)\n",
+                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kernels[kernel],
+                any ? " any-hit" : "", threads);
+    }
+    free(hits);
+    ray_buffer_free(&rb);
+    rs_scene_destroy(s);
+    embree_ref_destroy(e);
+    scene_data_free(&sd);
+    return 0;
+}

@@ -1,0 +1,131 @@
+/* Ray generation (see raygen.h). */
+#include "raygen.h"
+#include "sampling.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+int raygen_random(const rs_scene *scene, size_t n, uint64_t seed, ray_buffer *out)
+{
+    if (ray_buffer_alloc(out, n) != 0) return -1;
+    rs_scene_info info;
+    rs_scene_get_info(scene, &info);
+    float lo[3], ext[3];
+    for (int k = 0; k < 3; k++) {
+        float a = info.bounds_min[k], b = info.bounds_max[k];
+        if (!(a <= b)) { a = -1; b = 1; }
+        float m = 0.05f * (b - a);
+        lo[k] = a - m;
+        ext[k] = (b - a) + 2 * m;
+    }
+    for (size_t i = 0; i < n; i++) {
+        float u[2], w[2];
+        hash_uniform2(seed, i, 1, 0, u);
+        hash_uniform2(seed, i, 2, 0, w);
+        float o[3] = { lo[0] + u[0] * ext[0], lo[1] + u[1] * ext[1], lo[2] + w[0] * ext[2] };
+        float v[2];
+        hash_uniform2(seed, i, 3, 0, v);
+        float z = 1.0f - 2.0f * v[0], r = sqrtf(fmaxf(0.0f, 1.0f - z * z)), phi = 6.28318530718f * v[1];
+        float d[3] = { r * cosf(phi), r * sinf(phi), z };
+        (void)w[1];
+        ray_buffer_set(out, i, o, d, 0.0f, INFINITY);
+    }
+    return 0;
+}
+
+static void normalize3(float v[3])
+{
+    float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0) { v[0] /= l; v[1] /= l; v[2] /= l; }
+}
+
+static void cross3(const float a[3], const float b[3], float c[3])
+{
+    c[0] = a[1] * b[2] - a[2] * b[1];
+    c[1] = a[2] * b[0] - a[0] * b[2];
+    c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int jitter,
+                       uint64_t seed, float o[3], float d[3])
+{
+    float fwd[3] = { c->at[0] - c->eye[0], c->at[1] - c->eye[1], c->at[2] - c->eye[2] };
+    normalize3(fwd);
+    float right[3], up[3];
+    cross3(fwd, c->up, right);
+    normalize3(right);
+    cross3(right, fwd, up);
+    float th = tanf(0.5f * c->fovy_deg * 3.14159265f / 180.0f), aspect = (float)w / (float)h;
+    float j[2] = { 0.5f, 0.5f };
+    if (jitter) hash_uniform2(seed, (uint64_t)y * (uint64_t)w + (uint64_t)x, (uint64_t)s, 0, j);
+    float px = (2.0f * ((float)x + j[0]) / (float)w - 1.0f) * th * aspect;
+    float py = (1.0f - 2.0f * ((float)y + j[1]) / (float)h) * th;
+    for (int k = 0; k < 3; k++) {
+        o[k] = c->eye[k];
+        d[k] = fwd[k] + px * right[k] + py * up[k];
+    }
+    normalize3(d);
+}
+
+int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buffer *out)
+{
+    size_t n = (size_t)w * (size_t)h * (size_t)spp;
+    if (ray_buffer_alloc(out, n) != 0) return -1;
+    size_t i = 0;
+    for (int y = 0; y < h; y++)
+        for (int x = 0; x < w; x++)
+            for (int s = 0; s < spp; s++, i++) {
+                float o[3], d[3];
+                raygen_camera_ray(c, w, h, x, y, s, spp > 1, seed, o, d);
+                ray_buffer_set(out, i, o, d, 0.0f, INFINITY);
+            }
+    return 0;
+}
+
+int raygen_diffuse(const rs_scene *scene, const scene_data *sd, const ray_buffer *cam,
+                   uint64_t seed, ray_buffer *out, uint32_t **prim_out)
+{
+    rs_hit *hits = malloc((cam->count ? cam->count : 1) * sizeof *hits);
+    if (!hits) return -1;
+    rs_rays rr = ray_buffer_view(cam);
+    rs_options opt;
+    rs_options_default(&opt);
+    opt.threads = 2;
+    rs_trace_closest(scene, &rr, cam->count, hits, &opt);
+    size_t m = 0;
+    for (size_t i = 0; i < cam->count; i++) m += hits[i].prim != RS_INVALID;
+    uint32_t *prims = prim_out ? malloc((m ? m : 1) * sizeof *prims) : NULL;
+    if (ray_buffer_alloc(out, m) != 0 || (prim_out && !prims)) {
+        free(hits); free(prims); ray_buffer_free(out);
+        return -1;
+    }
+    size_t j = 0;
+    for (size_t i = 0; i < cam->count; i++) {
+        const rs_hit *h = &hits[i];
+        if (h->prim == RS_INVALID) continue;
+        const uint32_t *ix = sd->indices + 3 * (size_t)h->prim;
+        const float *a = sd->positions + 3 * (size_t)ix[0], *b = sd->positions + 3 * (size_t)ix[1];
+        const float *c = sd->positions + 3 * (size_t)ix[2];
+        float p[3], e1[3], e2[3], n[3];
+        for (int k = 0; k < 3; k++) {
+            p[k] = (float)((1.0 - (double)h->u - (double)h->v) * a[k] + (double)h->u * b[k] + (double)h->v * c[k]);
+            e1[k] = b[k] - a[k];
+            e2[k] = c[k] - a[k];
+        }
+        cross3(e1, e2, n);
+        normalize3(n);
+        float din[3] = { cam->dir_x[i], cam->dir_y[i], cam->dir_z[i] };
+        if (n[0] * din[0] + n[1] * din[1] + n[2] * din[2] > 0) { n[0] = -n[0]; n[1] = -n[1]; n[2] = -n[2]; }
+        float o[3], d[3], u[2];
+        offset_origin(p, n, o);
+        hash_uniform2(seed, i, 1, 7, u);
+        cosine_direction(n, u, d);
+        ray_buffer_set(out, j, o, d, 0.0f, INFINITY);
+        if (prims) prims[j] = h->prim;
+        j++;
+    }
+    free(hits);
+    if (prim_out) *prim_out = prims;
+    return 0;
+}

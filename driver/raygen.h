@@ -1,0 +1,29 @@
+/* Ray generation for tests, tools and the bench: random rays through a scene's box,
+ * pinhole camera rays, and one cosine-weighted diffuse bounce per camera ray that hits. */
+#ifndef RS_RAYGEN_H
+#define RS_RAYGEN_H
+
+#include <stdint.h>
+#include "rayfile.h"
+#include "scene_data.h"
+
+/* n rays with origins uniform in the scene's box (enlarged by 10%) and directions uniform
+   on the sphere; tnear 0, tfar +inf. Returns 0, or -1 when out of memory. */
+int raygen_random(const rs_scene *scene, size_t n, uint64_t seed, ray_buffer *out);
+
+/* Camera ray of pixel (x, y), sample s of a w x h image: jittered when jitter is set
+   (the jitter depends only on pixel, sample and seed), else through the pixel centre. */
+void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int jitter,
+                       uint64_t seed, float o[3], float d[3]);
+
+/* w*h*spp camera rays, pixel-major in rows (pixel (x,y), samples consecutive). */
+int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buffer *out);
+
+/* The diffuse bounce of each camera ray that hits: traced with the library's closest-hit
+   kernel; the bounce starts at the hit point (from barycentrics), offset off the surface
+   along the geometric normal on the side of the incoming ray, direction cosine-weighted.
+   prim_out (optional, malloc'd) receives each bounce's source triangle. */
+int raygen_diffuse(const rs_scene *scene, const scene_data *sd, const ray_buffer *camera_rays,
+                   uint64_t seed, ray_buffer *out, uint32_t **prim_out);
+
+#endif /* RS_RAYGEN_H */

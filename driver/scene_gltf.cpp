@@ -1,0 +1,308 @@
+// glTF 2.0 import: a thin C++ adapter over tinygltf (Debian's libtinygltf) and GLM with a
+// C interface (scene_load_gltf in scene_data.h). The node hierarchy of the default scene
+// is flattened into world-space triangles; every accessor is bounds-checked here, never
+// trusted, so a hostile file gives a clear error instead of a crash.
+#include <tiny_gltf.h>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+extern "C" {
+#include "scene_data.h"
+}
+
+namespace {
+
+const size_t kMaxTriangles = 0x7fffffffu;
+const int kMaxNodeDepth = 256;
+
+struct Importer {
+    const tinygltf::Model &model;
+    scene_data *out;
+    int quiet;
+    std::string error;
+    std::vector<long> material_of; // glTF material index -> scene material, -1 = not yet
+    long default_material = -1;
+
+    void warn(const std::string &w)
+    {
+        if (!quiet) std::fprintf(stderr, "raysift: warning: %s: %s\n", out->source, w.c_str());
+    }
+
+    // A validated view of an accessor's elements.
+    struct View {
+        const unsigned char *base = nullptr;
+        size_t stride = 0, count = 0;
+        int component = 0;
+    };
+
+    bool view(int index, int type, View &v, std::string &why)
+    {
+        if (index < 0 || (size_t)index >= model.accessors.size()) { why = "accessor index out of range"; return false; }
+        const tinygltf::Accessor &a = model.accessors[index];
+        if (a.type != type) { why = "accessor has the wrong type"; return false; }
+        if (a.sparse.isSparse) { why = "sparse accessors are not supported"; return false; }
+        if (a.bufferView < 0 || (size_t)a.bufferView >= model.bufferViews.size()) { why = "accessor without a valid bufferView"; return false; }
+        const tinygltf::BufferView &bv = model.bufferViews[a.bufferView];
+        if (bv.buffer < 0 || (size_t)bv.buffer >= model.buffers.size()) { why = "bufferView with an invalid buffer"; return false; }
+        const std::vector<unsigned char> &data = model.buffers[bv.buffer].data;
+        int csize = tinygltf::GetComponentSizeInBytes((uint32_t)a.componentType);
+        int ncomp = tinygltf::GetNumComponentsInType((uint32_t)a.type);
+        if (csize <= 0 || ncomp <= 0) { why = "accessor with an unknown component type"; return false; }
+        size_t elem = (size_t)csize * (size_t)ncomp;
+        size_t stride = bv.byteStride ? bv.byteStride : elem;
+        if (stride < elem) { why = "byteStride smaller than the element"; return false; }
+        if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset) { why = "bufferView beyond its buffer"; return false; }
+        if (a.byteOffset > bv.byteLength) { why = "accessor offset beyond its bufferView"; return false; }
+        size_t room = bv.byteLength - a.byteOffset;
+        if (a.count > 0 && (room < elem || (a.count - 1) > (room - elem) / stride)) { why = "accessor reads beyond its bufferView"; return false; }
+        v.base = data.data() + bv.byteOffset + a.byteOffset;
+        v.stride = stride;
+        v.count = a.count;
+        v.component = a.componentType;
+        return true;
+    }
+
+    static float read_float(const View &v, size_t i, int k)
+    {
+        float f;
+        std::memcpy(&f, v.base + i * v.stride + 4 * (size_t)k, 4);
+        return f;
+    }
+
+    static uint32_t read_index(const View &v, size_t i)
+    {
+        const unsigned char *p = v.base + i * v.stride;
+        if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return *p;
+        if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) { uint16_t s; std::memcpy(&s, p, 2); return s; }
+        uint32_t u;
+        std::memcpy(&u, p, 4);
+        return u;
+    }
+
+    long material(int m)
+    {
+        if (m < 0 || (size_t)m >= model.materials.size()) {
+            if (default_material < 0) default_material = scene_data_add_material(out, 0.8f, 0.8f, 0.8f);
+            return default_material;
+        }
+        if (material_of[m] < 0) {
+            const std::vector<double> &c = model.materials[m].pbrMetallicRoughness.baseColorFactor;
+            float rgb[3] = { 0.8f, 0.8f, 0.8f };
+            if (c.size() >= 3)
+                for (int k = 0; k < 3; k++) rgb[k] = (float)c[k];
+            material_of[m] = scene_data_add_material(out, rgb[0], rgb[1], rgb[2]);
+        }
+        return material_of[m];
+    }
+
+    bool primitive(const tinygltf::Primitive &p, const glm::dmat4 &xf, size_t mesh_index)
+    {
+        if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            p.mode != TINYGLTF_MODE_TRIANGLE_FAN && p.mode != -1) {
+            out->skipped_primitives++;
+            warn("mesh " + std::to_string(mesh_index) + ": skipped a point or line primitive");
+            return true;
+        }
+        auto pos = p.attributes.find("POSITION");
+        if (pos == p.attributes.end()) {
+            warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive without POSITION");
+            out->skipped_primitives++;
+            return true;
+        }
+        View vp, vn, vi;
+        std::string why;
+        if (!view(pos->second, TINYGLTF_TYPE_VEC3, vp, why) ||
+            vp.component != TINYGLTF_COMPONENT_TYPE_FLOAT) {
+            if (why.empty()) why = "POSITION is not float";
+            warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive: " + why);
+            out->skipped_primitives++;
+            return true;
+        }
+        bool normals = false;
+        auto nrm = p.attributes.find("NORMAL");
+        if (nrm != p.attributes.end()) {
+            normals = view(nrm->second, TINYGLTF_TYPE_VEC3, vn, why) &&
+                      vn.component == TINYGLTF_COMPONENT_TYPE_FLOAT && vn.count == vp.count;
+            if (!normals) warn("mesh " + std::to_string(mesh_index) + ": ignored unusable NORMAL");
+        }
+        std::vector<uint32_t> idx;
+        if (p.indices >= 0) {
+            if (!view(p.indices, TINYGLTF_TYPE_SCALAR, vi, why) ||
+                (vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                 vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                 vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
+                if (why.empty()) why = "indices are not unsigned integers";
+                warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive: " + why);
+                out->skipped_primitives++;
+                return true;
+            }
+            idx.resize(vi.count);
+            for (size_t i = 0; i < vi.count; i++) idx[i] = read_index(vi, i);
+        } else {
+            idx.resize(vp.count);
+            for (size_t i = 0; i < vp.count; i++) idx[i] = (uint32_t)i;
+        }
+        // Triangles as index triples into this primitive's vertices.
+        std::vector<uint32_t> tri;
+        size_t n = idx.size();
+        if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+            for (size_t i = 0; i + 2 < n; i++) {
+                if (i % 2 == 0) tri.insert(tri.end(), { idx[i], idx[i + 1], idx[i + 2] });
+                else tri.insert(tri.end(), { idx[i + 1], idx[i], idx[i + 2] });
+            }
+        } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+            for (size_t i = 1; i + 1 < n; i++) tri.insert(tri.end(), { idx[i], idx[i + 1], idx[0] });
+        } else {
+            if (n % 3) warn("mesh " + std::to_string(mesh_index) + ": index count not a multiple of 3; extra ignored");
+            tri.assign(idx.begin(), idx.begin() + (long)(n - n % 3));
+        }
+        size_t nt = tri.size() / 3;
+        if (out->triangle_count + nt > kMaxTriangles || vp.count > 0xfffffffeu ||
+            out->vertex_count + vp.count > 0xfffffffeu) {
+            error = "scene too large: more than 2^31-1 triangles or 2^32-2 vertices after flattening";
+            return false;
+        }
+        long mat = material(p.material);
+        long v0 = scene_data_reserve(out, vp.count, nt, normals);
+        if (v0 < 0 || mat < 0) { error = "out of memory"; return false; }
+        glm::dmat3 nxf = glm::transpose(glm::inverse(glm::dmat3(xf)));
+        for (size_t i = 0; i < vp.count; i++) {
+            glm::dvec4 q = xf * glm::dvec4(read_float(vp, i, 0), read_float(vp, i, 1), read_float(vp, i, 2), 1.0);
+            float *dst = out->positions + 3 * ((size_t)v0 + i);
+            dst[0] = (float)q.x; dst[1] = (float)q.y; dst[2] = (float)q.z;
+            if (normals) {
+                glm::dvec3 m = nxf * glm::dvec3(read_float(vn, i, 0), read_float(vn, i, 1), read_float(vn, i, 2));
+                double len = glm::length(m);
+                float *nd = out->normals + 3 * ((size_t)v0 + i);
+                if (len > 0 && std::isfinite(len)) { nd[0] = (float)(m.x / len); nd[1] = (float)(m.y / len); nd[2] = (float)(m.z / len); }
+            }
+        }
+        size_t t0 = out->triangle_count - nt;
+        for (size_t t = 0; t < nt; t++) {
+            for (int k = 0; k < 3; k++) {
+                uint32_t j = tri[3 * t + k];
+                out->indices[3 * (t0 + t) + k] = j < vp.count ? (uint32_t)v0 + j : 0xFFFFFFFFu;
+            }
+            out->tri_material[t0 + t] = (uint32_t)mat;
+        }
+        return true;
+    }
+
+    static glm::dmat4 local_matrix(const tinygltf::Node &n)
+    {
+        if (n.matrix.size() == 16) return glm::make_mat4(n.matrix.data());
+        glm::dmat4 m(1.0);
+        if (n.translation.size() == 3) m = glm::translate(m, glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+        if (n.rotation.size() == 4) m = m * glm::mat4_cast(glm::dquat(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]));
+        if (n.scale.size() == 3) m = glm::scale(m, glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+        return m;
+    }
+
+    bool node(int index, const glm::dmat4 &parent, std::vector<int> &path)
+    {
+        if (index < 0 || (size_t)index >= model.nodes.size()) { warn("skipped an invalid node index"); return true; }
+        for (int p : path)
+            if (p == index) { error = "node hierarchy has a cycle"; return false; }
+        if ((int)path.size() >= kMaxNodeDepth) { error = "node hierarchy deeper than 256"; return false; }
+        const tinygltf::Node &n = model.nodes[index];
+        glm::dmat4 xf = parent * local_matrix(n);
+        if (n.mesh >= 0) {
+            if ((size_t)n.mesh >= model.meshes.size()) warn("skipped a node with an invalid mesh index");
+            else
+                for (const tinygltf::Primitive &p : model.meshes[n.mesh].primitives)
+                    if (!primitive(p, xf, (size_t)n.mesh)) return false;
+        }
+        path.push_back(index);
+        for (int c : n.children)
+            if (!node(c, xf, path)) return false;
+        path.pop_back();
+        return true;
+    }
+
+    bool run()
+    {
+        material_of.assign(model.materials.size(), -1);
+        std::vector<int> roots;
+        if (!model.scenes.empty()) {
+            size_t s = model.defaultScene >= 0 && (size_t)model.defaultScene < model.scenes.size() ? (size_t)model.defaultScene : 0;
+            roots = model.scenes[s].nodes;
+        } else {
+            std::vector<char> is_child(model.nodes.size(), 0);
+            for (const tinygltf::Node &n : model.nodes)
+                for (int c : n.children)
+                    if (c >= 0 && (size_t)c < is_child.size()) is_child[c] = 1;
+            for (size_t i = 0; i < model.nodes.size(); i++)
+                if (!is_child[i]) roots.push_back((int)i);
+        }
+        std::vector<int> path;
+        for (int r : roots)
+            if (!node(r, glm::dmat4(1.0), path)) return false;
+        return true;
+    }
+};
+
+// Images are not needed for geometry: accept them without decoding.
+bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int,
+                const unsigned char *, int, void *)
+{
+    return true;
+}
+
+} // namespace
+
+extern "C" int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen)
+{
+    std::memset(out, 0, sizeof *out);
+    std::snprintf(out->source, sizeof out->source, "%s", path);
+    try {
+        tinygltf::TinyGLTF loader;
+        loader.SetImageLoader(skip_image, nullptr);
+        tinygltf::Model model;
+        std::string e, w;
+        size_t len = std::strlen(path);
+        bool binary = len >= 4 && (std::strcmp(path + len - 4, ".glb") == 0 || std::strcmp(path + len - 4, ".GLB") == 0);
+        FILE *probe = std::fopen(path, "rb");
+        if (!probe) { std::snprintf(err, errlen, "%s: cannot open", path); return -1; }
+        unsigned char magic[4] = { 0, 0, 0, 0 };
+        size_t got = std::fread(magic, 1, 4, probe);
+        std::fclose(probe);
+        if (got == 4 && std::memcmp(magic, "glTF", 4) == 0) binary = true;
+        bool ok = binary ? loader.LoadBinaryFromFile(&model, &e, &w, path)
+                         : loader.LoadASCIIFromFile(&model, &e, &w, path);
+        if (!ok) {
+            for (char &c : e) if (c == '\n' || c == '\r') c = ' ';
+            while (!e.empty() && e.back() == ' ') e.pop_back();
+            std::snprintf(err, errlen, "%s: not a readable glTF file: %s", path, e.empty() ? "parse error" : e.c_str());
+            return -1;
+        }
+        Importer im{ model, out, quiet, {}, {}, -1 };
+        if (!im.run()) {
+            std::snprintf(err, errlen, "%s: %s", path, im.error.c_str());
+            scene_data_free(out);
+            return -1;
+        }
+        if (out->material_count == 0 && scene_data_add_material(out, 0.8f, 0.8f, 0.8f) < 0) {
+            std::snprintf(err, errlen, "%s: out of memory", path);
+            scene_data_free(out);
+            return -1;
+        }
+        return 0;
+    } catch (const std::bad_alloc &) {
+        std::snprintf(err, errlen, "%s: out of memory while parsing", path);
+    } catch (const std::exception &x) {
+        std::snprintf(err, errlen, "%s: not a readable glTF file: %s", path, x.what());
+    }
+    scene_data_free(out);
+    std::snprintf(out->source, sizeof out->source, "%s", path);
+    return -1;
+}

@@ -1,0 +1,158 @@
+/* raysift: SIMD ray stream tracing.
+ *
+ * How to use (five lines):
+ *   rs_scene *s; rs_scene_create(&(rs_mesh){verts, nverts, idx, ntris}, NULL, &s);
+ *   rs_rays r = { ox, oy, oz, dx, dy, dz, tnear, tfar };     // SoA, any length n
+ *   rs_trace_closest(s, &r, n, hits, NULL);                  // NULL options: defaults
+ *   ... hits[i].prim, hits[i].t, hits[i].u, hits[i].v ...
+ *   rs_scene_destroy(s);
+ *
+ * Conventions (shared with Embree 3, see docs/design.md):
+ *   - prim is the triangle's index in the order given to rs_scene_create; RS_INVALID on a miss.
+ *   - hit point = (1-u-v)*v0 + u*v1 + v*v2.
+ *   - both faces of a triangle are hit; a hit needs tnear < t <= tfar.
+ *   - a miss writes t = +inf, u = v = 0, prim = RS_INVALID.
+ *   - invalid rays (NaN anywhere, Inf in origin or direction, zero direction, NaN or +Inf tnear)
+ *     are misses; they cost O(1) and never disturb the other rays of the stream.
+ * The header is C11 and also compiles as C++.
+ */
+#ifndef RAYSIFT_H
+#define RAYSIFT_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define RAYSIFT_VERSION "0.1.0"
+
+/* prim value of a miss. */
+#define RS_INVALID 0xFFFFFFFFu
+
+/* Status codes returned by functions that can fail. */
+typedef enum rs_status {
+    RS_OK = 0,
+    RS_ERR_ARGUMENT = 1,  /* a NULL pointer or a count out of range */
+    RS_ERR_NO_MEMORY = 2, /* an allocation failed */
+    RS_ERR_TOO_LARGE = 3  /* more triangles or vertices than the 32-bit indices can address */
+} rs_status;
+
+/* Returns a static, human-readable description of a status code (never NULL). */
+const char *rs_status_string(rs_status status);
+
+/* A triangle mesh as the caller holds it: positions xyz packed, 3 indices per triangle.
+   Triangles whose indices are out of range or whose vertices are NaN, Inf or larger in
+   magnitude than RS_MAX_COORD are dropped (never hit) and counted in rs_scene_info. */
+typedef struct rs_mesh {
+    const float *positions;    /* 3 * vertex_count floats */
+    size_t vertex_count;
+    const uint32_t *indices;   /* 3 * triangle_count indices; NULL: triangle i is 3i,3i+1,3i+2 */
+    size_t triangle_count;
+} rs_mesh;
+
+/* Largest vertex coordinate magnitude accepted (2^64). Beyond it products inside the
+   triangle tests could overflow; such triangles are dropped. */
+#define RS_MAX_COORD 1.8446744073709552e19f
+
+/* BVH build options. NULL means defaults (listed beside each field). */
+typedef struct rs_build_options {
+    unsigned max_leaf_size; /* largest leaf; 0 = default 4 (range 1..255) */
+    unsigned bins;          /* binned-SAH bins per axis; 0 = default 32 (range 2..256) */
+    unsigned threads;       /* build threads (OpenMP); 0 = default 2 */
+    float traversal_cost;   /* SAH cost of one node visit relative to one triangle test; 0 = 1.0 */
+} rs_build_options;
+
+/* Fills *opt with the defaults. */
+void rs_build_options_default(rs_build_options *opt);
+
+/* Opaque scene: the triangles and their BVH. Immutable once built; safe to trace from
+   any number of threads at once. */
+typedef struct rs_scene rs_scene;
+
+/* Builds a scene. Copies what it needs from mesh (the caller's arrays may be freed after).
+   On success writes *out and returns RS_OK; on failure writes *out = NULL and returns the
+   reason. A mesh with zero triangles is valid (every ray misses). */
+rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_scene **out);
+
+/* Frees a scene; NULL is ignored. */
+void rs_scene_destroy(rs_scene *scene);
+
+/* What a scene holds and what it cost to build. */
+typedef struct rs_scene_info {
+    size_t triangles;           /* triangles given to rs_scene_create */
+    size_t dropped_index;       /* dropped: an index >= vertex_count */
+    size_t dropped_nonfinite;   /* dropped: a vertex coordinate NaN, Inf or beyond RS_MAX_COORD */
+    size_t degenerate;          /* kept but zero-area (exactly collinear in float): never hit */
+    float bounds_min[3], bounds_max[3]; /* of the kept triangles; min > max when none */
+    size_t scene_bytes;         /* triangle storage */
+    size_t bvh_bytes;           /* BVH nodes and primitive references */
+    size_t nodes, leaves;       /* BVH node count, leaf count */
+    unsigned max_depth;         /* deepest leaf (root = 0) */
+    double sah_cost;            /* SAH cost of the tree, root area normalised */
+    double build_seconds;       /* wall time of the BVH build */
+} rs_scene_info;
+
+/* Fills *info (all zero for a NULL scene). */
+void rs_scene_get_info(const rs_scene *scene, rs_scene_info *info);
+
+/* A stream of n rays, structure of arrays. Ray i is org + t*dir for tnear < t <= tfar.
+   Every pointer must address n floats. */
+typedef struct rs_rays {
+    const float *org_x, *org_y, *org_z;
+    const float *dir_x, *dir_y, *dir_z;
+    const float *tnear, *tfar;
+} rs_rays;
+
+/* One result; the same 16 bytes as a record of an RSHITS01 file. */
+typedef struct rs_hit {
+    float t, u, v;
+    uint32_t prim;
+} rs_hit;
+
+/* Which ray/triangle test the kernels use. */
+typedef enum rs_isect {
+    RS_ISECT_WATERTIGHT = 0,       /* Woop, Benthin & Wald, JCGT 2013: no holes at shared edges */
+    RS_ISECT_MOLLER_TRUMBORE = 1   /* Moller & Trumbore 1997: faster setup, can leak at edges */
+} rs_isect;
+
+/* Which traversal kernel runs. */
+typedef enum rs_kernel {
+    RS_KERNEL_SCALAR = 0,  /* one ray at a time: the reference every SIMD kernel is checked against */
+    RS_KERNEL_STREAM = 1,  /* SIMD stream filtering (Wald et al. 2007) */
+    RS_KERNEL_PACKET = 2   /* SIMD packets of W rays (the paper's baseline) */
+} rs_kernel;
+
+/* Trace options. NULL means defaults (listed beside each field). */
+typedef struct rs_options {
+    rs_isect isect;       /* default RS_ISECT_WATERTIGHT */
+    int robust_bounds;    /* 1 (default): Ize 2013 conservative box test; 0: fast, can miss boxes */
+    rs_kernel kernel;     /* default RS_KERNEL_SCALAR until the SIMD kernels are enabled */
+    unsigned width;       /* SIMD width for stream/packet kernels: 4, 8 or 16 (default 8) */
+    size_t stream_size;   /* rays per stream for the stream kernel; 0 = default 65536 */
+    unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
+} rs_options;
+
+/* Fills *opt with the defaults. */
+void rs_options_default(rs_options *opt);
+
+/* Closest hit for each of n rays (n may be 0 or any size): writes hits[0..n-1].
+   A hit record gives the nearest t among tnear < t <= tfar; ties between triangles at the
+   same t return one of them. Invalid rays and misses write the miss record. Thread-safe.
+   Returns RS_ERR_ARGUMENT (writing nothing) if scene, rays, a ray array or hits is NULL,
+   or if the options name an unknown kernel, test or width. */
+rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
+                           const rs_options *opt);
+
+/* Any hit for each of n rays: like rs_trace_closest, but stops at the first triangle found
+   with tnear < t <= tfar, so prim is some hit triangle (not necessarily the nearest) and
+   t, u, v are that triangle's. Hit/miss always agrees with rs_trace_closest. */
+rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
+                       const rs_options *opt);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RAYSIFT_H */

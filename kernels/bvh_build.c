@@ -1,0 +1,286 @@
+/* Binned SAH BVH construction: Wald, "On fast Construction of SAH-based Bounding Volume
+ * Hierarchies", IEEE Symposium on Interactive Ray Tracing 2007.
+ *
+ * At each node the primitive centroids are binned along each axis; a sweep over the bins
+ * evaluates cost = C_trav + (A_left*N_left + A_right*N_right) / A_node (one triangle test
+ * costs 1), and the node is split at the cheapest plane or made a leaf when that is
+ * cheaper (and small enough). Subtrees are built as OpenMP tasks. Each subtree over the
+ * primitive range [b, e) writes only its own slots of a 2n-1 node scratch array, so the
+ * tree is the same whatever the thread count; a final depth-first pass compacts it.
+ */
+#include "bvh.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_BINS 256
+/* Below this depth SAH decides; past it object-median splits bound the depth. */
+#define SAH_DEPTH_LIMIT (RS_BVH_MAX_DEPTH - 40)
+#define TASK_MIN_PRIMS 4096
+
+typedef struct box {
+    float lo[3], hi[3];
+} box;
+
+typedef struct build_ctx {
+    const rs_prim_bounds *prims;
+    float *centroid; /* 3 per primitive */
+    uint32_t *refs;
+    rs_node *scratch;
+    rs_bvh_params p;
+} build_ctx;
+
+static void box_empty(box *b)
+{
+    for (int k = 0; k < 3; k++) { b->lo[k] = INFINITY; b->hi[k] = -INFINITY; }
+}
+
+static void box_grow(box *b, const float *lo, const float *hi)
+{
+    for (int k = 0; k < 3; k++) {
+        if (lo[k] < b->lo[k]) b->lo[k] = lo[k];
+        if (hi[k] > b->hi[k]) b->hi[k] = hi[k];
+    }
+}
+
+/* Half surface area, in double: coordinates up to 2^64 would overflow a float area. */
+static double box_area(const box *b)
+{
+    double dx = (double)b->hi[0] - b->lo[0], dy = (double)b->hi[1] - b->lo[1];
+    double dz = (double)b->hi[2] - b->lo[2];
+    if (dx < 0 || dy < 0 || dz < 0) return 0.0;
+    return dx * dy + dy * dz + dz * dx;
+}
+
+typedef struct split {
+    int axis, bin; /* left side: bins < bin */
+    double cost;
+} split;
+
+/* Finds the cheapest binned split of refs[b, e); cost is +inf when none exists. */
+static split find_split(const build_ctx *c, size_t b, size_t e, const box *cb, double node_area)
+{
+    split best = { -1, 0, INFINITY };
+    unsigned K = c->p.bins;
+    for (int axis = 0; axis < 3; axis++) {
+        float extent = cb->hi[axis] - cb->lo[axis];
+        if (!(extent > 0.0f)) continue;
+        float scale = (float)K / extent;
+        box bins[MAX_BINS];
+        size_t counts[MAX_BINS];
+        for (unsigned i = 0; i < K; i++) { box_empty(&bins[i]); counts[i] = 0; }
+        for (size_t i = b; i < e; i++) {
+            uint32_t r = c->refs[i];
+            int bi = (int)((c->centroid[3 * r + axis] - cb->lo[axis]) * scale);
+            if (bi < 0) bi = 0;
+            if (bi >= (int)K) bi = (int)K - 1;
+            box_grow(&bins[bi], c->prims[r].bmin, c->prims[r].bmax);
+            counts[bi]++;
+        }
+        double right_area[MAX_BINS];
+        size_t right_count[MAX_BINS];
+        box acc;
+        box_empty(&acc);
+        size_t n = 0;
+        for (int i = (int)K - 1; i > 0; i--) {
+            box_grow(&acc, bins[i].lo, bins[i].hi);
+            n += counts[i];
+            right_area[i] = box_area(&acc);
+            right_count[i] = n;
+        }
+        box_empty(&acc);
+        n = 0;
+        for (unsigned i = 1; i < K; i++) {
+            box_grow(&acc, bins[i - 1].lo, bins[i - 1].hi);
+            n += counts[i - 1];
+            if (n == 0 || right_count[i] == 0) continue;
+            double cost = c->p.traversal_cost +
+                          (box_area(&acc) * (double)n + right_area[i] * (double)right_count[i]) /
+                              node_area;
+            if (cost < best.cost) { best.cost = cost; best.axis = axis; best.bin = (int)i; }
+        }
+    }
+    return best;
+}
+
+static int cmp_axis;
+static const float *cmp_centroid;
+static int cmp_refs(const void *a, const void *b)
+{
+    float ca = cmp_centroid[3 * *(const uint32_t *)a + cmp_axis];
+    float cb = cmp_centroid[3 * *(const uint32_t *)b + cmp_axis];
+    if (ca < cb) return -1;
+    if (ca > cb) return 1;
+    return (*(const uint32_t *)a > *(const uint32_t *)b) - (*(const uint32_t *)a < *(const uint32_t *)b);
+}
+
+/* Object-median split along the widest centroid axis (deep or degenerate nodes). */
+static size_t median_split(build_ctx *c, size_t b, size_t e, const box *cb, int *axis_out)
+{
+    int axis = 0;
+    for (int k = 1; k < 3; k++)
+        if (cb->hi[k] - cb->lo[k] > cb->hi[axis] - cb->lo[axis]) axis = k;
+    /* qsort's comparator has no context argument; deep splits are rare and run inside
+       one task's critical section. */
+#pragma omp critical(rs_bvh_median)
+    {
+        cmp_axis = axis;
+        cmp_centroid = c->centroid;
+        qsort(c->refs + b, e - b, sizeof(uint32_t), cmp_refs);
+    }
+    *axis_out = axis;
+    return b + (e - b) / 2;
+}
+
+static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, size_t e,
+                       unsigned depth)
+{
+    box nb, cb;
+    box_empty(&nb);
+    box_empty(&cb);
+    for (size_t i = b; i < e; i++) {
+        uint32_t r = c->refs[i];
+        box_grow(&nb, c->prims[r].bmin, c->prims[r].bmax);
+        box_grow(&cb, &c->centroid[3 * r], &c->centroid[3 * r]);
+    }
+    rs_node *node = &c->scratch[slot];
+    memcpy(node->bmin, nb.lo, sizeof nb.lo);
+    memcpy(node->bmax, nb.hi, sizeof nb.hi);
+    size_t n = e - b;
+    size_t mid = 0;
+    int axis = 0;
+    int leaf = n == 1;
+    if (!leaf) {
+        split s = { -1, 0, INFINITY };
+        if (depth < SAH_DEPTH_LIMIT) s = find_split(c, b, e, &cb, box_area(&nb) > 0 ? box_area(&nb) : 1.0);
+        if (n <= c->p.max_leaf && !(s.cost < (double)n)) {
+            leaf = 1;
+        } else if (s.axis >= 0) {
+            axis = s.axis;
+            float scale = (float)c->p.bins / (cb.hi[axis] - cb.lo[axis]);
+            size_t i = b, j = e;
+            while (i < j) {
+                uint32_t r = c->refs[i];
+                int bi = (int)((c->centroid[3 * r + axis] - cb.lo[axis]) * scale);
+                if (bi >= (int)c->p.bins) bi = (int)c->p.bins - 1;
+                if (bi < s.bin) i++;
+                else { c->refs[i] = c->refs[--j]; c->refs[j] = r; }
+            }
+            mid = i;
+        } else {
+            mid = median_split(c, b, e, &cb, &axis);
+        }
+    }
+    if (leaf) {
+        node->index = (uint32_t)b;
+        node->count = (uint16_t)n;
+        node->axis = 0;
+        return;
+    }
+    size_t nl = mid - b;
+    node->index = desc;
+    node->count = 0;
+    node->axis = (uint16_t)axis;
+    uint32_t left_desc = desc + 2, right_desc = desc + (uint32_t)(2 * nl);
+    if (n >= TASK_MIN_PRIMS && c->p.threads > 1) {
+#pragma omp task default(shared) firstprivate(desc, left_desc, b, mid, depth)
+        build_node(c, desc, left_desc, b, mid, depth + 1);
+        build_node(c, desc + 1, right_desc, mid, e, depth + 1);
+#pragma omp taskwait
+    } else {
+        build_node(c, desc, left_desc, b, mid, depth + 1);
+        build_node(c, desc + 1, right_desc, mid, e, depth + 1);
+    }
+}
+
+/* Depth-first compaction of the scratch tree; also computes the statistics. */
+static int compact(build_ctx *c, size_t n, rs_bvh *out)
+{
+    size_t cap = 2 * n - 1;
+    rs_node *nodes = malloc(cap * sizeof *nodes);
+    if (!nodes) return -1;
+    struct item { uint32_t from, to, depth; } stack[2 * RS_BVH_MAX_DEPTH + 4];
+    int sp = 0;
+    size_t next = 1;
+    nodes[0] = c->scratch[0];
+    stack[sp++] = (struct item){ 0, 0, 0 };
+    double root_area = 0, cost = 0;
+    {
+        box rb;
+        memcpy(rb.lo, nodes[0].bmin, sizeof rb.lo);
+        memcpy(rb.hi, nodes[0].bmax, sizeof rb.hi);
+        root_area = box_area(&rb);
+    }
+    out->leaves = 0;
+    out->max_depth = 0;
+    while (sp > 0) {
+        struct item it = stack[--sp];
+        rs_node *nd = &nodes[it.to];
+        box bb;
+        memcpy(bb.lo, nd->bmin, sizeof bb.lo);
+        memcpy(bb.hi, nd->bmax, sizeof bb.hi);
+        if (nd->count > 0) {
+            out->leaves++;
+            if (it.depth > out->max_depth) out->max_depth = it.depth;
+            cost += box_area(&bb) * nd->count;
+            continue;
+        }
+        cost += box_area(&bb) * c->p.traversal_cost;
+        uint32_t l = nd->index;
+        nodes[next] = c->scratch[l];
+        nodes[next + 1] = c->scratch[l + 1];
+        nd->index = (uint32_t)next;
+        stack[sp++] = (struct item){ l + 1, (uint32_t)next + 1, it.depth + 1 };
+        stack[sp++] = (struct item){ l, (uint32_t)next, it.depth + 1 };
+        next += 2;
+    }
+    rs_node *shrunk = realloc(nodes, next * sizeof *nodes);
+    out->nodes = shrunk ? shrunk : nodes;
+    out->node_count = next;
+    out->sah_cost = root_area > 0 ? cost / root_area : 0.0;
+    return 0;
+}
+
+int rs_bvh_build(const rs_prim_bounds *prims, size_t n, const rs_bvh_params *params, rs_bvh *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n == 0) return 0;
+    build_ctx c;
+    c.prims = prims;
+    c.p = *params;
+    if (c.p.bins < 2) c.p.bins = 2;
+    if (c.p.bins > MAX_BINS) c.p.bins = MAX_BINS;
+    if (c.p.max_leaf < 1) c.p.max_leaf = 1;
+    c.centroid = malloc(3 * n * sizeof(float));
+    c.refs = malloc(n * sizeof(uint32_t));
+    c.scratch = malloc((2 * n - 1) * sizeof(rs_node));
+    int rc = -1;
+    if (c.centroid && c.refs && c.scratch) {
+        for (size_t i = 0; i < n; i++) {
+            c.refs[i] = (uint32_t)i;
+            for (int k = 0; k < 3; k++)
+                c.centroid[3 * i + k] = 0.5f * prims[i].bmin[k] + 0.5f * prims[i].bmax[k];
+        }
+        if (c.p.threads > 1) {
+#pragma omp parallel num_threads(c.p.threads)
+#pragma omp single
+            build_node(&c, 0, 1, 0, n, 0);
+        } else {
+            build_node(&c, 0, 1, 0, n, 0);
+        }
+        rc = compact(&c, n, out);
+    }
+    free(c.centroid);
+    free(c.scratch);
+    if (rc == 0) out->order = c.refs;
+    else free(c.refs);
+    return rc;
+}
+
+void rs_bvh_free(rs_bvh *bvh)
+{
+    free(bvh->nodes);
+    free(bvh->order);
+    memset(bvh, 0, sizeof *bvh);
+}

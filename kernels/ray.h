@@ -1,0 +1,96 @@
+/* Per-lane ray set-up shared by every kernel (scalar, packet, stream) at every width.
+ *
+ * A prepared ray carries what the box test (Ize 2013) and the watertight triangle test
+ * (Woop, Benthin & Wald 2013) need, computed once per ray instead of once per test.
+ *
+ * Direction scaling: the direction is multiplied by a power of two s so that its largest
+ * component lies in [1, 2), and tnear/tfar are divided by s; hit distances are multiplied
+ * by s on output. Power-of-two scaling commutes with rounding, so for ordinary rays every
+ * result is bit-identical to the unscaled computation, while tiny and huge directions no
+ * longer overflow the slab test.
+ *
+ * Invalid rays (see ray_valid) become inert: finite dummy values and an empty interval,
+ * so every box test fails at once and they cost O(1).
+ */
+#ifndef RS_RAY_H
+#define RS_RAY_H
+
+#include "simd.h"
+
+/* Directions with max |component| outside [2^-100, 2^100] are invalid (documented). */
+#define RS_DIR_MIN 0x1p-100f
+#define RS_DIR_MAX 0x1p100f
+
+typedef struct vray {
+    vfloat ox, oy, oz;    /* origin */
+    vfloat dx, dy, dz;    /* direction, scaled */
+    vfloat ix, iy, iz;    /* 1 / direction (+-inf for +-0: the sign of zero is kept) */
+    vfloat oix, oiy, oiz; /* origin * (1/direction), for the fast (non-robust) box test */
+    vfloat sx, sy, sz;    /* watertight shear constants: d[kx]/d[kz], d[ky]/d[kz], 1/d[kz] */
+    vint kx, ky, kz;      /* watertight axes: kz = axis of largest |d| */
+    vfloat tnear, tfar;   /* the segment, in the scaled parametrisation */
+    vfloat tscale;        /* t_caller = t_scaled * tscale */
+} vray;
+
+/* 1 where x is neither NaN nor +-Inf. */
+static inline vmask vfinite(vfloat x) { return (x - x) == 0.0f; }
+
+/* Lanes whose ray can be traced: finite origin and direction, max |d| in
+   [RS_DIR_MIN, RS_DIR_MAX], tnear and tfar not NaN, tnear < +inf. */
+static inline vmask ray_valid(vfloat ox, vfloat oy, vfloat oz, vfloat dx, vfloat dy, vfloat dz,
+                              vfloat tnear, vfloat tfar)
+{
+    vfloat m = vmax(vmax(vabs(dx), vabs(dy)), vabs(dz));
+    return vfinite(ox) & vfinite(oy) & vfinite(oz) & vfinite(dx) & vfinite(dy) & vfinite(dz) &
+           (m >= RS_DIR_MIN) & (m <= RS_DIR_MAX) & (tnear == tnear) & (tnear < __builtin_inff()) &
+           (tfar == tfar);
+}
+
+/* Power of two 2^-e with e = floor(log2(m)), for normal m in [2^-100, 2^100]. */
+static inline vfloat pow2_inverse_exponent(vfloat m)
+{
+    vint e = ((vasint(m) >> 23) & 0xff) - 127;
+    return vasfloat((127 - e) << 23);
+}
+
+/* Prepares one ray per lane; returns the valid-lane mask. */
+static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat dx, vfloat dy,
+                              vfloat dz, vfloat tnear, vfloat tfar)
+{
+    vmask ok = ray_valid(ox, oy, oz, dx, dy, dz, tnear, tfar);
+    const vfloat zero = vsplat(0.0f), one = vsplat(1.0f);
+    ox = vsel(ok, ox, zero); oy = vsel(ok, oy, zero); oz = vsel(ok, oz, zero);
+    dx = vsel(ok, dx, one); dy = vsel(ok, dy, one); dz = vsel(ok, dz, one);
+    tnear = vsel(ok, tnear, vsplat(__builtin_inff()));
+    tfar = vsel(ok, tfar, vsplat(-__builtin_inff()));
+
+    vfloat ax = vabs(dx), ay = vabs(dy), az = vabs(dz);
+    vfloat s = pow2_inverse_exponent(vmax(vmax(ax, ay), az));
+    dx = dx * s; dy = dy * s; dz = dz * s;
+    r->ox = ox; r->oy = oy; r->oz = oz;
+    r->dx = dx; r->dy = dy; r->dz = dz;
+    r->tnear = tnear / s;
+    r->tfar = tfar / s;
+    r->tscale = s;
+
+    r->ix = 1.0f / dx; r->iy = 1.0f / dy; r->iz = 1.0f / dz;
+    r->oix = ox * r->ix; r->oiy = oy * r->iy; r->oiz = oz * r->iz;
+
+    /* kz: the dominant axis; kx, ky the next two in cyclic order, swapped when d[kz] < 0
+       so that the winding (and the sign of det) is preserved. */
+    vint kz = vseli((ax >= ay) & (ax >= az), vspliti(0), vseli(ay >= az, vspliti(1), vspliti(2)));
+    vint kx = vseli(kz == 2, vspliti(0), kz + 1);
+    vint ky = vseli(kx == 2, vspliti(0), kx + 1);
+    vfloat dkz = vperm3(kz, dx, dy, dz);
+    vmask neg = dkz < 0.0f;
+    vint t = kx;
+    kx = vseli(neg, ky, kx);
+    ky = vseli(neg, t, ky);
+    r->kx = kx; r->ky = ky; r->kz = kz;
+    r->sx = vperm3(kx, dx, dy, dz) / dkz;
+    r->sy = vperm3(ky, dx, dy, dz) / dkz;
+    r->sz = 1.0f / dkz;
+    return ok;
+}
+
+#endif /* RS_RAY_H */

@@ -1,0 +1,154 @@
+/* Scene construction: validates the caller's triangles, builds the BVH, and stores the
+ * kept triangles in leaf order (9 floats each) so that a leaf's triangles are adjacent. */
+#include "scene.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+const char *rs_status_string(rs_status status)
+{
+    switch (status) {
+    case RS_OK: return "ok";
+    case RS_ERR_ARGUMENT: return "invalid argument";
+    case RS_ERR_NO_MEMORY: return "out of memory";
+    case RS_ERR_TOO_LARGE: return "scene too large (at most 2^31-1 triangles and 2^32-1 vertices)";
+    }
+    return "unknown status";
+}
+
+void rs_build_options_default(rs_build_options *opt)
+{
+    opt->max_leaf_size = 4;
+    opt->bins = 32;
+    opt->threads = 2;
+    opt->traversal_cost = 1.0f;
+}
+
+static int coord_ok(float x) { return isfinite(x) && fabsf(x) <= RS_MAX_COORD; }
+
+/* Zero area exactly: the cross product of the float edges, in double, is zero. */
+static int zero_area(const float *a, const float *b, const float *c)
+{
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; k++) { e1[k] = (double)b[k] - a[k]; e2[k] = (double)c[k] - a[k]; }
+    double nx = e1[1] * e2[2] - e1[2] * e2[1];
+    double ny = e1[2] * e2[0] - e1[0] * e2[2];
+    double nz = e1[0] * e2[1] - e1[1] * e2[0];
+    return nx == 0.0 && ny == 0.0 && nz == 0.0;
+}
+
+rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_scene **out)
+{
+    if (!out) return RS_ERR_ARGUMENT;
+    *out = NULL;
+    if (!mesh || (mesh->triangle_count > 0 && !mesh->positions)) return RS_ERR_ARGUMENT;
+    if (mesh->triangle_count > 0x7fffffffu || mesh->vertex_count > 0xffffffffu)
+        return RS_ERR_TOO_LARGE;
+    rs_build_options o;
+    rs_build_options_default(&o);
+    if (opt) {
+        if (opt->max_leaf_size) o.max_leaf_size = opt->max_leaf_size;
+        if (opt->bins) o.bins = opt->bins;
+        if (opt->threads) o.threads = opt->threads;
+        if (opt->traversal_cost > 0) o.traversal_cost = opt->traversal_cost;
+    }
+    if (o.max_leaf_size > 255 || o.bins > 256 || o.bins < 2 || !(o.traversal_cost < INFINITY))
+        return RS_ERR_ARGUMENT;
+
+    rs_scene *s = calloc(1, sizeof *s);
+    if (!s) return RS_ERR_NO_MEMORY;
+    size_t n = mesh->triangle_count, nv = mesh->vertex_count;
+    rs_scene_info *info = &s->info;
+    info->triangles = n;
+    for (int k = 0; k < 3; k++) { info->bounds_min[k] = INFINITY; info->bounds_max[k] = -INFINITY; }
+
+    rs_prim_bounds *pb = n ? malloc(n * sizeof *pb) : NULL;
+    uint32_t *kept = n ? malloc(n * sizeof *kept) : NULL;
+    if (n && (!pb || !kept)) { free(pb); free(kept); free(s); return RS_ERR_NO_MEMORY; }
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) {
+        size_t idx[3];
+        int bad_index = 0;
+        for (int j = 0; j < 3; j++) {
+            idx[j] = mesh->indices ? mesh->indices[3 * i + j] : 3 * i + j;
+            if (idx[j] >= nv) bad_index = 1;
+        }
+        if (bad_index) { info->dropped_index++; continue; }
+        const float *v[3] = { mesh->positions + 3 * idx[0], mesh->positions + 3 * idx[1],
+                              mesh->positions + 3 * idx[2] };
+        int finite = 1;
+        for (int j = 0; j < 3; j++)
+            for (int k = 0; k < 3; k++) finite &= coord_ok(v[j][k]);
+        if (!finite) { info->dropped_nonfinite++; continue; }
+        if (zero_area(v[0], v[1], v[2])) { info->degenerate++; continue; }
+        for (int k = 0; k < 3; k++) {
+            float lo = fminf(v[0][k], fminf(v[1][k], v[2][k]));
+            float hi = fmaxf(v[0][k], fmaxf(v[1][k], v[2][k]));
+            pb[m].bmin[k] = lo;
+            pb[m].bmax[k] = hi;
+            if (lo < info->bounds_min[k]) info->bounds_min[k] = lo;
+            if (hi > info->bounds_max[k]) info->bounds_max[k] = hi;
+        }
+        kept[m++] = (uint32_t)i;
+    }
+
+    rs_bvh_params bp = { o.max_leaf_size, o.bins, o.threads, o.traversal_cost };
+    rs_bvh bvh;
+    double t0 = now_seconds();
+    int rc = rs_bvh_build(pb, m, &bp, &bvh);
+    info->build_seconds = now_seconds() - t0;
+    free(pb);
+    if (rc != 0) { free(kept); free(s); return RS_ERR_NO_MEMORY; }
+
+    s->tri_count = m;
+    s->tri_verts = m ? malloc(9 * m * sizeof(float)) : NULL;
+    s->tri_prim = m ? malloc(m * sizeof(uint32_t)) : NULL;
+    if (m && (!s->tri_verts || !s->tri_prim)) {
+        free(kept); rs_bvh_free(&bvh); rs_scene_destroy(s);
+        return RS_ERR_NO_MEMORY;
+    }
+    for (size_t i = 0; i < m; i++) {
+        uint32_t prim = kept[bvh.order[i]];
+        s->tri_prim[i] = prim;
+        for (int j = 0; j < 3; j++) {
+            size_t vi = mesh->indices ? mesh->indices[3 * (size_t)prim + j] : 3 * (size_t)prim + j;
+            memcpy(&s->tri_verts[9 * i + 3 * j], mesh->positions + 3 * vi, 3 * sizeof(float));
+        }
+    }
+    free(kept);
+    s->nodes = bvh.nodes;
+    s->node_count = bvh.node_count;
+    free(bvh.order);
+    info->scene_bytes = m * (9 * sizeof(float) + sizeof(uint32_t));
+    info->bvh_bytes = bvh.node_count * sizeof(rs_node);
+    info->nodes = bvh.node_count;
+    info->leaves = bvh.leaves;
+    info->max_depth = bvh.max_depth;
+    info->sah_cost = bvh.sah_cost;
+    *out = s;
+    return RS_OK;
+}
+
+void rs_scene_destroy(rs_scene *s)
+{
+    if (!s) return;
+    free(s->nodes);
+    free(s->tri_verts);
+    free(s->tri_prim);
+    free(s);
+}
+
+void rs_scene_get_info(const rs_scene *s, rs_scene_info *info)
+{
+    if (!s) { memset(info, 0, sizeof *info); return; }
+    *info = s->info;
+}

@@ -1,0 +1,89 @@
+/* Scalar reference traversal (compiled with RS_W = 1): one ray at a time, depth-first,
+ * nearest child first by box entry distance, culling boxes entered beyond the current
+ * closest hit. It uses the same box and triangle tests as the SIMD kernels (box_test.h,
+ * triangle_test.h), so every SIMD kernel can be checked against it bit for bit. */
+#include "scene.h"
+#include "box_test.h"
+#include "triangle_test.h"
+
+typedef struct stack_entry {
+    uint32_t node;
+    float tentry;
+} stack_entry;
+
+static inline int isect(const vray *r, float tfar, const float *p, int mt, float *t, float *u,
+                        float *v)
+{
+    return mt ? tri_moller_trumbore(r, tfar, p, t, u, v) : tri_watertight(r, tfar, p, t, u, v);
+}
+
+static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *h,
+                      const rs_trace_cfg *cfg, int any)
+{
+    vray r;
+    rs_hit_miss(h);
+    if (!ray_setup(&r, rays->org_x[i], rays->org_y[i], rays->org_z[i], rays->dir_x[i],
+                   rays->dir_y[i], rays->dir_z[i], rays->tnear[i], rays->tfar[i]) ||
+        !s->nodes)
+        return;
+    const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
+    float tfar = r.tfar, hu = 0.0f, hv = 0.0f;
+    uint32_t best = RS_INVALID;
+    stack_entry stack[RS_BVH_MAX_DEPTH + 2];
+    int sp = 0;
+    float te;
+    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, robust, &te)) return;
+    stack[sp++] = (stack_entry){ 0, te };
+    while (sp > 0) {
+        stack_entry e = stack[--sp];
+        if (e.tentry > tfar) continue;
+        const rs_node *n = &s->nodes[e.node];
+        if (n->count > 0) {
+            for (uint32_t k = n->index; k < n->index + n->count; k++) {
+                float t, u, v;
+                if (isect(&r, tfar, &s->tri_verts[9 * (size_t)k], mt, &t, &u, &v)) {
+                    tfar = t; hu = u; hv = v;
+                    best = s->tri_prim[k];
+                    if (any) goto done;
+                }
+            }
+            continue;
+        }
+        const rs_node *l = &s->nodes[n->index], *rn = l + 1;
+        float tl, tr;
+        int hl = box_test(&r, tfar, l->bmin, l->bmax, robust, &tl);
+        int hr = box_test(&r, tfar, rn->bmin, rn->bmax, robust, &tr);
+        if (hl && hr) {
+            if (tl <= tr) {
+                stack[sp++] = (stack_entry){ n->index + 1, tr };
+                stack[sp++] = (stack_entry){ n->index, tl };
+            } else {
+                stack[sp++] = (stack_entry){ n->index, tl };
+                stack[sp++] = (stack_entry){ n->index + 1, tr };
+            }
+        } else if (hl) {
+            stack[sp++] = (stack_entry){ n->index, tl };
+        } else if (hr) {
+            stack[sp++] = (stack_entry){ n->index + 1, tr };
+        }
+    }
+done:
+    if (best != RS_INVALID) {
+        h->t = tfar * r.tscale;
+        h->u = hu;
+        h->v = hv;
+        h->prim = best;
+    }
+}
+
+void RS_FN(rs_scalar_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                              rs_hit *hits, const rs_trace_cfg *cfg)
+{
+    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 0);
+}
+
+void RS_FN(rs_scalar_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                          rs_hit *hits, const rs_trace_cfg *cfg)
+{
+    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 1);
+}

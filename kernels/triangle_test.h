@@ -1,0 +1,100 @@
+/* Ray/triangle tests, written once for every width (see simd.h): one uniform triangle
+ * against W varying rays. Both return the lanes that hit with r->tnear < t <= tfar and
+ * write t (scaled parametrisation, see ray.h), u, v with the hit point
+ * (1-u-v)*v0 + u*v1 + v*v2 (Embree's convention). Both faces are hit.
+ * Compiled with -ffp-contract=off: every product is rounded as written.
+ */
+#ifndef RS_TRIANGLE_TEST_H
+#define RS_TRIANGLE_TEST_H
+
+#include "ray.h"
+
+/* a*b - c*d with the products exact and one rounding (double), then rounded to float.
+   Used only when the float edge function is exactly zero. */
+static inline float edge_exact(float a, float b, float c, float d)
+{
+    return (float)((double)a * (double)b - (double)c * (double)d);
+}
+
+/* Watertight test: Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection",
+ * JCGT 2(1), 2013. The vertices are translated to the ray origin, permuted so that the
+ * ray's dominant axis is z, and sheared so that the ray becomes the +z axis; then the
+ * three 2D edge functions decide. Each edge function depends only on its edge's two
+ * vertices and is antisymmetric in them, so two triangles sharing an edge can never both
+ * reject a ray through it. An edge function that rounds to exactly zero is recomputed in
+ * double (only that one, so the value stays a function of its own edge). */
+static inline vmask tri_watertight(const vray *r, vfloat tfar, const float *p, vfloat *t_out,
+                                   vfloat *u_out, vfloat *v_out)
+{
+    vfloat a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
+    vfloat b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
+    vfloat c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
+    vfloat az = vperm3(r->kz, a0, a1, a2), bz = vperm3(r->kz, b0, b1, b2);
+    vfloat cz = vperm3(r->kz, c0, c1, c2);
+    vfloat ax = vperm3(r->kx, a0, a1, a2) - r->sx * az;
+    vfloat ay = vperm3(r->ky, a0, a1, a2) - r->sy * az;
+    vfloat bx = vperm3(r->kx, b0, b1, b2) - r->sx * bz;
+    vfloat by = vperm3(r->ky, b0, b1, b2) - r->sy * bz;
+    vfloat cx = vperm3(r->kx, c0, c1, c2) - r->sx * cz;
+    vfloat cy = vperm3(r->ky, c0, c1, c2) - r->sy * cz;
+
+    vfloat U = cx * by - cy * bx;
+    vfloat V = ax * cy - ay * cx;
+    vfloat W = bx * ay - by * ax;
+    vmask zero = (U == 0.0f) | (V == 0.0f) | (W == 0.0f);
+    if (vany(zero)) {
+        for (int i = 0; i < RS_W; i++) {
+            if (VLANE(U, i) == 0.0f)
+                VLANE(U, i) = edge_exact(VLANE(cx, i), VLANE(by, i), VLANE(cy, i), VLANE(bx, i));
+            if (VLANE(V, i) == 0.0f)
+                VLANE(V, i) = edge_exact(VLANE(ax, i), VLANE(cy, i), VLANE(ay, i), VLANE(cx, i));
+            if (VLANE(W, i) == 0.0f)
+                VLANE(W, i) = edge_exact(VLANE(bx, i), VLANE(ay, i), VLANE(by, i), VLANE(ax, i));
+        }
+    }
+    vmask mixed = ((U < 0.0f) | (V < 0.0f) | (W < 0.0f)) & ((U > 0.0f) | (V > 0.0f) | (W > 0.0f));
+    vfloat det = U + V + W;
+    vmask hit = vnot(mixed) & (det != 0.0f);
+    if (!vany(hit)) return hit;
+
+    vfloat T = U * (r->sz * az) + V * (r->sz * bz) + W * (r->sz * cz);
+    vfloat t = T / det;
+    vfloat inv = 1.0f / det;
+    hit = hit & (t > r->tnear) & (t <= tfar);
+    *t_out = t;
+    *u_out = V * inv;
+    *v_out = W * inv;
+    return hit;
+}
+
+/* Moller & Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997.
+ * Each triangle rounds its own barycentrics, so a ray through a shared edge can be
+ * rejected by both triangles (a hole). det == 0 (ray parallel to the plane) rejects. */
+static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float *p,
+                                        vfloat *t_out, vfloat *u_out, vfloat *v_out)
+{
+    float e1x = p[3] - p[0], e1y = p[4] - p[1], e1z = p[5] - p[2];
+    float e2x = p[6] - p[0], e2y = p[7] - p[1], e2z = p[8] - p[2];
+    vfloat px = r->dy * e2z - r->dz * e2y;
+    vfloat py = r->dz * e2x - r->dx * e2z;
+    vfloat pz = r->dx * e2y - r->dy * e2x;
+    vfloat det = e1x * px + e1y * py + e1z * pz;
+    vmask hit = det != 0.0f;
+    vfloat inv = 1.0f / det;
+    vfloat tx = r->ox - p[0], ty = r->oy - p[1], tz = r->oz - p[2];
+    vfloat u = (tx * px + ty * py + tz * pz) * inv;
+    hit = hit & (u >= 0.0f) & (u <= 1.0f);
+    if (!vany(hit)) return hit;
+    vfloat qx = ty * e1z - tz * e1y;
+    vfloat qy = tz * e1x - tx * e1z;
+    vfloat qz = tx * e1y - ty * e1x;
+    vfloat v = (r->dx * qx + r->dy * qy + r->dz * qz) * inv;
+    vfloat t = (e2x * qx + e2y * qy + e2z * qz) * inv;
+    hit = hit & (v >= 0.0f) & (u + v <= 1.0f) & (t > r->tnear) & (t <= tfar);
+    *t_out = t;
+    *u_out = u;
+    *v_out = v;
+    return hit;
+}
+
+#endif /* RS_TRIANGLE_TEST_H */

@@ -1,0 +1,23 @@
+#!/bin/sh
+# Installs the Debian packages raysift needs, only those missing; silent when none are.
+# Usage: tools/deps.sh [test|bench]   (bench adds the plotting tool)
+set -eu
+pkgs="libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev pkg-config perl"
+case "${1:-test}" in
+  bench) pkgs="$pkgs gnuplot-nox" ;;
+esac
+missing=""
+for p in $pkgs; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing="$missing $p"
+  fi
+done
+[ -z "$missing" ] && exit 0
+echo "raysift: installing missing Debian packages:$missing"
+if [ "$(id -u)" -eq 0 ]; then SUDO=""; elif command -v sudo >/dev/null 2>&1; then SUDO="sudo"; else
+  echo "raysift: need root (or sudo) to install:$missing" >&2; exit 1; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq >/dev/null
+# shellcheck disable=SC2086
+$SUDO apt-get install -y -qq --no-install-recommends $missing >/dev/null
+echo "raysift: installed:$missing"
