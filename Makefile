@@ -64,7 +64,7 @@ $(BUILD)/drv/%.o: driver/%.cpp $(HEADERS)
 	$(CXX) $(CXXFLAGS) -c $< -o $@
 $(BUILD)/tests/%.o: tests/%.c $(HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(DFLAGS) -Itests -c $< -o $@
+	$(CC) $(DFLAGS) -Itests -Ikernels -c $< -o $@
 
 $(BUILD)/libraysift.a: $(LIB_OBJ)
 	@rm -f $@

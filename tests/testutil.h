@@ -1,0 +1,29 @@
+/* Helpers shared by the tests: running the raysift command, temporary files, loading
+ * scenes (skipping real ones that are absent), and ray sets. */
+#ifndef RS_TESTUTIL_H
+#define RS_TESTUTIL_H
+
+#include <stddef.h>
+#include "raysift.h"
+#include "rayfile.h"
+#include "scene_data.h"
+
+/* Path of the raysift executable under test ($RAYSIFT, else build/raysift). */
+const char *tu_raysift(void);
+/* A fresh temporary directory for this test process (removed at exit). */
+const char *tu_tmpdir(void);
+/* tu_tmpdir()/name in a static rotating buffer. */
+const char *tu_path(const char *name);
+/* Runs a shell command line; returns its exit status (-1 if it died by a signal) and
+   copies up to errlen-1 bytes of its stderr into err (may be NULL). */
+int tu_run(char *err, size_t errlen, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* 1 if the file exists. */
+int tu_exists(const char *path);
+/* Writes len bytes to path. Returns 0 on success. */
+int tu_write_file(const char *path, const void *data, size_t len);
+/* Loads a scene argument; returns 0, or -1 (with a diag) when a real scene is absent. */
+int tu_load(const char *arg, scene_data *sd, rs_scene **s);
+/* 1 when RAYSIFT_FAST is set (sanitizer runs): smaller workloads. */
+int tu_fast(void);
+
+#endif /* RS_TESTUTIL_H */
