@@ -8,10 +8,12 @@
  * Fast mode computes bound*inv_dir - org*inv_dir (what FMA-based traversals do); far from
  * the origin the subtraction cancels and the test can reject boxes the ray does hit.
  *
- * NaN discipline: a zero direction component gives inv = +-inf, and an origin exactly on
- * that slab plane gives 0*inf = NaN. Per axis the NaN is kept (near = t0 when t0 is NaN,
- * far = t1 when t1 is NaN); accumulating with "take t only if t > tmin" (resp. "< tmax")
- * then discards it, so such a slab does not constrain the ray (it lies in the plane).
+ * NaN discipline: a zero direction component gives inv = +-inf (the sign of the zero is
+ * kept), and an origin exactly on that slab's plane gives 0*inf = NaN. The ray then lies
+ * in the box's face plane, inside the closed slab, so that axis must not constrain it: an
+ * axis with a NaN distance is skipped. (Clamping inv to a large finite value instead would
+ * send such a ray out of the box at t = 0 and leave holes where triangle edges lie on box
+ * faces, e.g. axis-aligned rays through the vertices of axis-aligned walls.)
  */
 #ifndef RS_BOX_TEST_H
 #define RS_BOX_TEST_H
@@ -29,8 +31,9 @@ static inline void box_slab(vfloat t0, vfloat t1, vfloat *tmin, vfloat *tmax, in
     vfloat tn = vsel(swap, t1, t0);
     vfloat tf = vsel(swap, t0, t1);
     if (robust) tf = tf * vsel(tf >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
-    *tmin = vsel(tn > *tmin, tn, *tmin);
-    *tmax = vsel(tf < *tmax, tf, *tmax);
+    vmask ordered = (tn == tn) & (tf == tf);
+    *tmin = vsel(ordered & (tn > *tmin), tn, *tmin);
+    *tmax = vsel(ordered & (tf < *tmax), tf, *tmax);
 }
 
 /* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);

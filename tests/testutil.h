@@ -12,7 +12,7 @@
 const char *tu_raysift(void);
 /* A fresh temporary directory for this test process (removed at exit). */
 const char *tu_tmpdir(void);
-/* tu_tmpdir()/name in a static rotating buffer. */
+/* tu_tmpdir()/name in a static buffer reused after 8 calls (tu_run uses one): copy it to keep it. */
 const char *tu_path(const char *name);
 /* Runs a shell command line; returns its exit status (-1 if it died by a signal) and
    copies up to errlen-1 bytes of its stderr into err (may be NULL). */
