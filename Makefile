@@ -38,6 +38,7 @@ TEST_SUP_OBJ := $(TEST_SUP:tests/%.c=$(BUILD)/tests/%.o)
 HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h)
 
 .PHONY: all deps test test-unit test-asan bench install clean help
+.SECONDARY:
 all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN)
 
 help:

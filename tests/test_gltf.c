@@ -1,0 +1,266 @@
+/* glTF import (driver/scene_gltf.cpp), on files written here: node transforms (TRS and
+ * matrix, nested), indexed and non-indexed primitives, several primitives and materials,
+ * strips, fans, skipped lines, NaN vertices and out-of-range indices (dropped and counted
+ * by the library), the .glb container, and broken or hostile files (clear error, no crash). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tap.h"
+#include "testutil.h"
+
+static unsigned char bin[4096];
+static size_t binlen;
+
+static size_t put_f(const float *v, size_t n)
+{
+    size_t off = binlen;
+    memcpy(bin + binlen, v, n * 4);
+    binlen += n * 4;
+    return off;
+}
+
+static size_t put_raw(const void *v, size_t n)
+{
+    size_t off = binlen;
+    memcpy(bin + binlen, v, n);
+    binlen += (n + 3) & ~(size_t)3;
+    return off;
+}
+
+/* Writes NAME.gltf (json with %BIN% replaced by the bin file's name) and NAME.bin. */
+static const char *write_gltf(const char *name, const char *json)
+{
+    static char gpath[512];
+    char binname[256], bpath[512];
+    snprintf(binname, sizeof binname, "%s.bin", name);
+    snprintf(bpath, sizeof bpath, "%s", tu_path(binname));
+    tu_write_file(bpath, bin, binlen);
+    char *out = malloc(strlen(json) + 512);
+    const char *m = strstr(json, "%BIN%");
+    if (m) sprintf(out, "%.*s%s%s", (int)(m - json), json, binname, m + 5);
+    else strcpy(out, json);
+    char gname[256];
+    snprintf(gname, sizeof gname, "%s.gltf", name);
+    snprintf(gpath, sizeof gpath, "%s", tu_path(gname));
+    tu_write_file(gpath, out, strlen(out));
+    free(out);
+    return gpath;
+}
+
+/* Writes NAME.glb: the json (whose buffer has no uri) and the bin chunk. */
+static const char *write_glb(const char *name, const char *json, size_t truncate_to)
+{
+    static char path[512];
+    size_t jl = (strlen(json) + 3) & ~(size_t)3, bl = (binlen + 3) & ~(size_t)3;
+    size_t total = 12 + 8 + jl + 8 + bl;
+    unsigned char *g = calloc(1, total);
+    uint32_t h[3] = { 0x46546C67u, 2, (uint32_t)total };
+    memcpy(g, h, 12);
+    uint32_t c0[2] = { (uint32_t)jl, 0x4E4F534Au };
+    memcpy(g + 12, c0, 8);
+    memset(g + 20, ' ', jl);
+    memcpy(g + 20, json, strlen(json));
+    uint32_t c1[2] = { (uint32_t)bl, 0x004E4942u };
+    memcpy(g + 20 + jl, c1, 8);
+    memcpy(g + 28 + jl, bin, binlen);
+    char n[256];
+    snprintf(n, sizeof n, "%s.glb", name);
+    snprintf(path, sizeof path, "%s", tu_path(n));
+    tu_write_file(path, g, truncate_to ? truncate_to : total);
+    free(g);
+    return path;
+}
+
+static int near3(const float *p, float x, float y, float z)
+{
+    return fabsf(p[0] - x) < 1e-5f && fabsf(p[1] - y) < 1e-5f && fabsf(p[2] - z) < 1e-5f;
+}
+
+static const float *vtx(const scene_data *s, size_t t, int k) { return s->positions + 3 * (size_t)s->indices[3 * t + k]; }
+
+static const char *HIER_JSON =
+    "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0,2]}],"
+    "\"nodes\":[{\"translation\":[10,0,0],\"children\":[1]},"
+    "{\"scale\":[2,2,2],\"rotation\":[0,0,0.70710678,0.70710678],\"mesh\":0},"
+    "{\"matrix\":[1,0,0,0,0,1,0,0,0,0,1,0,0,0,5,1],\"mesh\":1}],"
+    "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"material\":0}]},"
+    "{\"primitives\":[{\"attributes\":{\"POSITION\":2,\"NORMAL\":4},\"material\":1},{\"attributes\":{\"POSITION\":3}}]}],"
+    "\"materials\":[{\"pbrMetallicRoughness\":{\"baseColorFactor\":[1,0,0,1]}},{\"pbrMetallicRoughness\":{\"baseColorFactor\":[0,0.5,1,1]}}],"
+    "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+    "{\"bufferView\":1,\"componentType\":5123,\"count\":3,\"type\":\"SCALAR\"},"
+    "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+    "{\"bufferView\":2,\"byteOffset\":36,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+    "{\"bufferView\":3,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+    "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":6},"
+    "{\"buffer\":0,\"byteOffset\":44,\"byteLength\":72},{\"buffer\":0,\"byteOffset\":116,\"byteLength\":36}],"
+    "\"buffers\":[{\"byteLength\":152%URI%}]}";
+
+static char *with_uri(const char *json, const char *uri)
+{
+    char *out = malloc(strlen(json) + 64);
+    const char *m = strstr(json, "%URI%");
+    sprintf(out, "%.*s%s%s", (int)(m - json), json, uri, m + 5);
+    return out;
+}
+
+static void hierarchy(void)
+{
+    binlen = 0;
+    const float a[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+    const uint16_t ia[3] = { 0, 1, 2 };
+    const float b[18] = { 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 0, 1, 1 };
+    const float nb[9] = { 0, 0, 1, 0, 0, 1, 0, 0, 1 };
+    put_f(a, 9);
+    put_raw(ia, 6);
+    put_f(b, 18);
+    put_f(nb, 9);
+    char *j = with_uri(HIER_JSON, ",\"uri\":\"%BIN%\"");
+    const char *path = write_gltf("hier", j);
+    free(j);
+    scene_data s;
+    char err[1024];
+    int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
+    if (!ok(rc == 0, "node hierarchy file loads (%s)", rc ? err : "ok")) return;
+    ok(s.triangle_count == 3 && s.vertex_count == 9, "3 triangles from 3 primitives in 2 meshes (got %zu)", s.triangle_count);
+    ok(near3(vtx(&s, 0, 0), 10, 0, 0) && near3(vtx(&s, 0, 1), 10, 2, 0) && near3(vtx(&s, 0, 2), 8, 0, 0),
+       "nested translation * rotation * scale applied");
+    ok(near3(vtx(&s, 1, 0), 0, 0, 5) && near3(vtx(&s, 2, 2), 0, 1, 6), "a node matrix (column-major) applied");
+    const float *c0 = s.base_color + 3 * s.tri_material[0], *c1 = s.base_color + 3 * s.tri_material[1];
+    const float *c2 = s.base_color + 3 * s.tri_material[2];
+    ok(near3(c0, 1, 0, 0) && near3(c1, 0, 0.5f, 1) && near3(c2, 0.8f, 0.8f, 0.8f), "base colours per material, grey default");
+    ok(s.normals && near3(s.normals + 3 * s.indices[3], 0, 0, 1) && near3(s.normals + 3 * s.indices[6], 0, 0, 0),
+       "normals where given, zero where a primitive has none");
+    scene_data_free(&s);
+
+    char *jg = with_uri(HIER_JSON, "");
+    const char *glb = write_glb("hier", jg, 0);
+    rc = scene_load_gltf(glb, &s, 1, err, sizeof err);
+    ok(rc == 0 && s.triangle_count == 3 && near3(vtx(&s, 0, 1), 10, 2, 0), "the same scene as .glb loads the same");
+    scene_data_free(&s);
+    glb = write_glb("trunc", jg, 60);
+    rc = scene_load_gltf(glb, &s, 1, err, sizeof err);
+    ok(rc == -1 && strstr(err, "trunc.glb"), "a truncated .glb is a clear error (%s)", err);
+    free(jg);
+}
+
+static void modes(void)
+{
+    binlen = 0;
+    const float p[15] = { 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0, 2, 0, 0 };
+    put_f(p, 15);
+    const char *json =
+        "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":5},{\"attributes\":{\"POSITION\":0},\"mode\":6},"
+        "{\"attributes\":{\"POSITION\":0},\"mode\":1},{\"attributes\":{\"POSITION\":0},\"mode\":0}]}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":5,\"type\":\"VEC3\"}],"
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":60}],\"buffers\":[{\"byteLength\":60,\"uri\":\"%BIN%\"}]}";
+    scene_data s;
+    char err[1024];
+    int rc = scene_load_gltf(write_gltf("modes", json), &s, 1, err, sizeof err);
+    if (!ok(rc == 0, "strip/fan/lines/points file loads (%s)", rc ? err : "ok")) return;
+    ok(s.triangle_count == 6, "a 5-vertex strip and a 5-vertex fan give 3 triangles each (got %zu)", s.triangle_count);
+    ok(s.skipped_primitives == 2, "lines and points are skipped and counted (%zu)", s.skipped_primitives);
+    /* strip triangle 1 is (v2, v1, v3): winding kept alternating; fan triangle 0 is (v1, v2, v0) */
+    ok(near3(vtx(&s, 1, 0), 0, 1, 0) && near3(vtx(&s, 1, 1), 1, 0, 0) && near3(vtx(&s, 1, 2), 1, 1, 0), "strip winding alternates");
+    ok(near3(vtx(&s, 3, 0), 1, 0, 0) && near3(vtx(&s, 3, 2), 0, 0, 0), "fan triangles share the first vertex");
+    scene_data_free(&s);
+}
+
+static void bad_geometry(void)
+{
+    binlen = 0;
+    const float p[12] = { 0, 0, 0, 1, 0, 0, 0, 1, 0, NAN, 0, 0 };
+    const uint32_t ix[9] = { 0, 1, 2, 0, 1, 3, 0, 1, 7 };
+    put_f(p, 12);
+    put_raw(ix, 36);
+    const char *json =
+        "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1}]}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},"
+        "{\"bufferView\":1,\"componentType\":5125,\"count\":9,\"type\":\"SCALAR\"}],"
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":48,\"byteLength\":36}],"
+        "\"buffers\":[{\"byteLength\":84,\"uri\":\"%BIN%\"}]}";
+    scene_data s;
+    char err[1024];
+    int rc = scene_load_gltf(write_gltf("nan", json), &s, 1, err, sizeof err);
+    if (!ok(rc == 0 && s.triangle_count == 3, "a file with a NaN vertex and a bad index loads (%s)", rc ? err : "ok")) return;
+    rs_mesh m = { s.positions, s.vertex_count, s.indices, s.triangle_count };
+    rs_scene *sc = NULL;
+    ok(rs_scene_create(&m, NULL, &sc) == RS_OK, "and builds");
+    rs_scene_info in;
+    rs_scene_get_info(sc, &in);
+    ok(in.dropped_nonfinite == 1 && in.dropped_index == 1, "one triangle dropped for NaN, one for its index (%zu, %zu)",
+       in.dropped_nonfinite, in.dropped_index);
+    float ox = 0.2f, oy = 0.2f, oz = 1, dx = 0, dy = 0, dz = -1, tn = 0, tf = INFINITY;
+    rs_rays r = { &ox, &oy, &oz, &dx, &dy, &dz, &tn, &tf };
+    rs_hit h;
+    rs_trace_closest(sc, &r, 1, &h, NULL);
+    ok(h.prim == 0, "the remaining triangle is hit");
+    rs_scene_destroy(sc);
+    scene_data_free(&s);
+    char cmd_err[1024];
+    rc = tu_run(cmd_err, sizeof cmd_err, "%s info '%s' > '%s'", tu_raysift(), tu_path("nan.gltf"), tu_path("info.txt"));
+    ok(rc == 0, "raysift info reads it");
+}
+
+static void hostile(void)
+{
+    scene_data s;
+    char err[1024];
+    binlen = 0;
+    const float p[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+    put_f(p, 9);
+    struct { const char *name, *json, *want; int load_ok; } cases[] = {
+        { "badjson", "{\"asset\":{\"version\":\"2.0\"}, nodes: [", "not a readable glTF", 0 },
+        { "overrun",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":1000,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          NULL, 1 },
+        { "viewbeyond",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":1000000,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          NULL, 1 },
+        { "cycle",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"children\":[1]},{\"children\":[0]}]}",
+          "cycle", 0 },
+        { "nobin",
+          "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"byteLength\":36,\"uri\":\"missing.bin\"}]}",
+          "not a readable glTF", 0 },
+        { "badindex",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0,7,-3]}],\"nodes\":[{\"mesh\":4}]}",
+          NULL, 1 },
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        const char *path = write_gltf(cases[i].name, cases[i].json);
+        int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
+        if (cases[i].load_ok)
+            ok(rc == 0 && s.triangle_count == 0, "%s: loads with the broken part skipped (%s)", cases[i].name, rc ? err : "ok");
+        else
+            ok(rc == -1 && strstr(err, cases[i].want) && strchr(err, '\n') == NULL, "%s: a one-line error (%s)", cases[i].name, err);
+        if (rc == 0) scene_data_free(&s);
+    }
+    const char junk[] = "glTF\2\0\0\0\xff\xff\xff\x7f garbage garbage";
+    tu_write_file(tu_path("junk.glb"), junk, sizeof junk);
+    int rc = scene_load_gltf(tu_path("junk.glb"), &s, 1, err, sizeof err);
+    ok(rc == -1, "a garbage .glb is an error (%s)", err);
+    char cmd_err[1024];
+    rc = tu_run(cmd_err, sizeof cmd_err, "%s info '%s'", tu_raysift(), tu_path("junk.glb"));
+    ok(rc == 2 && strstr(cmd_err, "junk.glb"), "raysift info on it: exit 2 naming the file");
+    rc = tu_run(cmd_err, sizeof cmd_err, "%s info '%s'", tu_raysift(), tu_path("cycle.gltf"));
+    ok(rc == 2 && strstr(cmd_err, "cycle"), "raysift info on a node cycle: exit 2");
+}
+
+int main(void)
+{
+    hierarchy();
+    modes();
+    bad_geometry();
+    hostile();
+    return tap_done();
+}
