@@ -35,11 +35,14 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TEST_SUP   := $(filter-out $(TEST_SRC),$(wildcard tests/*.c))
 TEST_SUP_OBJ := $(TEST_SUP:tests/%.c=$(BUILD)/tests/%.o)
 
-HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h)
+BENCH_SRC  := bench/timing.c
+BENCH_BIN  := $(BUILD)/bench/rsbench-throughput
+
+HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h bench/*.h)
 
 .PHONY: all deps test test-unit test-asan bench install clean help
 .SECONDARY:
-all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN)
+all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(BENCH_BIN)
 
 help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
@@ -80,6 +83,10 @@ $(BUILD)/drv/main.o: driver/main.c $(HEADERS)
 $(BUILD)/tests/test_%: tests/test_%.c $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+
+$(BUILD)/bench/rsbench-%: bench/%.c $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -Itests -Ikernels -Ibench -o $@ $< $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
 # The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
 # subset under AddressSanitizer + UndefinedBehaviorSanitizer.
