@@ -22,9 +22,16 @@ CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lstdc++ -lm -fopenmp $(SAN)
 
 LIB_SRC    := kernels/api.c kernels/scene.c kernels/bvh_build.c
-# Width-generic kernel sources; each compiles once per width into suffixed symbols.
+# Width-generic kernel sources, each compiled once per width into suffixed symbols
+# (trace_w16 ...) and once more per width with the counters (trace_w16s, see stats.h).
 KERNEL_W1  := kernels/trace_scalar.c
-LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o)
+KERNEL_SIMD := kernels/stream.c kernels/packet.c
+CHECK_SIMD := kernels/filter_check.c
+WIDTHS     := 4 8 16
+LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
+              $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \
+              $(foreach w,$(WIDTHS),$(KERNEL_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w).o) \
+                 $(KERNEL_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w)s.o) $(CHECK_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w).o))
 
 DRV_C      := $(filter-out driver/main.c,$(wildcard driver/*.c))
 DRV_CXX    := $(wildcard driver/*.cpp)
@@ -54,9 +61,15 @@ help:
 deps:
 	@sh tools/deps.sh test
 
-$(BUILD)/lib/%_w1.o: kernels/%.c $(HEADERS)
-	@mkdir -p $(@D)
-	$(CC) $(KFLAGS) -DRS_W=1 -c $< -o $@
+define width_rules
+$(BUILD)/lib/%_w$(1).o: kernels/%.c $(HEADERS)
+	@mkdir -p $$(@D)
+	$$(CC) $$(KFLAGS) -DRS_W=$(1) -c $$< -o $$@
+$(BUILD)/lib/%_w$(1)s.o: kernels/%.c $(HEADERS)
+	@mkdir -p $$(@D)
+	$$(CC) $$(KFLAGS) -DRS_W=$(1) -DRS_STATS -c $$< -o $$@
+endef
+$(foreach w,1 $(WIDTHS),$(eval $(call width_rules,$(w))))
 $(BUILD)/lib/%.o: kernels/%.c $(HEADERS)
 	@mkdir -p $(@D)
 	$(CC) $(KFLAGS) -c $< -o $@

@@ -2,6 +2,7 @@
 #include "cli.h"
 #include "embree_ref.h"
 #include "rayfile.h"
+#include "stats_print.h"
 
 #include <libgen.h>
 #include <stdio.h>
@@ -9,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "embree", NULL };
+static const char *const kernels[] = { "scalar", "embree", "stream", "packet", NULL };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 static const char *const emodes[] = { "default", "robust", NULL };
@@ -24,7 +25,11 @@ static void usage(void)
            "  --scene S          a .glb/.gltf file, a manifest name (raysift scenes), or proc:SPEC\n"
            "  --rays IN          input rays (RSRAYS01)\n"
            "  --out OUT          output hits (RSHITS01)\n"
-           "  --kernel K         scalar (default: the reference kernel) | embree (Embree 3)\n"
+           "  --kernel K         stream (default: SIMD stream filtering) | packet (SIMD packets of\n"
+           "                     W consecutive rays) | scalar (the reference) | embree (Embree 3)\n"
+           "  --width W          SIMD width of stream/packet: 4 | 8 (default) | 16\n"
+           "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
+           "  --stats            print SIMD efficiency and work per ray (stdout)\n"
            "  --isect T          watertight (default, Woop et al. 2013) | mt (Moller-Trumbore)\n"
            "  --bounds B         robust (default, Ize 2013) | fast (non-conservative slab test)\n"
            "  --any-hit          stop at any hit (prim is some hit triangle), not the closest\n"
@@ -48,8 +53,9 @@ static void check_writable(const char *path)
 int cmd_trace(int argc, char **argv)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
-    int kernel = 0, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1;
-    unsigned threads = 2;
+    int kernel = 2, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
+    unsigned threads = 2, width = 8;
+    size_t stream_size = 65536;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
@@ -66,11 +72,19 @@ int cmd_trace(int argc, char **argv)
             if (ecall < 0) cli_fail("trace", "--embree-call expects one of 1|4|8|16|4c|8c|16c|1M, got '%s'", v);
         }
         else if (!strcmp(a, "--any-hit")) any = 1;
+        else if (!strcmp(a, "--stats")) stats = 1;
+        else if (!strcmp(a, "--width")) {
+            const char *v = cli_value("trace", argc, argv, &i);
+            width = (unsigned)cli_uint("trace", a, v, 4, 16);
+            if (width != 4 && width != 8 && width != 16) cli_fail("trace", "--width expects 4, 8 or 16, got '%s'", v);
+        }
+        else if (!strcmp(a, "--stream-size")) stream_size = (size_t)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 16777216);
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--quiet")) quiet = 1;
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
     }
     if (!scene || !in || !out) cli_fail("trace", "--scene, --rays and --out are required (see 'raysift trace --help')");
+    if (stats && kernel == 1) cli_fail("trace", "--stats is not available for --kernel embree");
     check_writable(out);
 
     char err[1024];
@@ -90,13 +104,18 @@ int cmd_trace(int argc, char **argv)
     rs_hit *hits = malloc((rb.count ? rb.count : 1) * sizeof *hits);
     if (!hits) cli_fail("trace", "%s: out of memory for %zu hits", in, rb.count);
     rs_rays rays = ray_buffer_view(&rb);
+    rs_stats st;
+    memset(&st, 0, sizeof st);
     double t0 = cli_now();
     if (e) {
         embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
     } else {
         rs_options opt;
         rs_options_default(&opt);
-        opt.kernel = RS_KERNEL_SCALAR;
+        opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
+        opt.width = width;
+        opt.stream_size = stream_size;
+        opt.stats = stats ? &st : NULL;
         opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
         opt.robust_bounds = bnd == 0;
         opt.threads = threads;
@@ -109,10 +128,13 @@ int cmd_trace(int argc, char **argv)
     if (!quiet) {
         size_t nh = 0;
         for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
-        fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s, %u threads)\n",
-                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kernels[kernel],
+        char wdesc[32] = "";
+        if (kernel >= 2) snprintf(wdesc, sizeof wdesc, " W=%u", width);
+        fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s%s, %u threads)\n",
+                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kernels[kernel], wdesc,
                 any ? " any-hit" : "", threads);
     }
+    if (stats) stats_print(stdout, &st);
     free(hits);
     ray_buffer_free(&rb);
     rs_scene_destroy(s);

@@ -16,6 +16,7 @@ static void usage(void)
            "  rays     generate random, camera or diffuse-bounce rays\n"
            "  info     scene statistics: triangles, bounds, BVH, memory, build time\n"
            "  scenes   list the scene manifests and procedural scenes\n"
+           "  compare  how two hits files differ\n"
            "  version  print the version and the Embree version\n"
            "\n"
            "Scenes: a .glb/.gltf path, a manifest name (scenes/NAME.scene, assets under\n"
@@ -32,6 +33,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "rays")) return cmd_rays(argc - 1, argv + 1);
     if (!strcmp(c, "info")) return cmd_info(argc - 1, argv + 1);
     if (!strcmp(c, "scenes")) return cmd_scenes(argc - 1, argv + 1);
+    if (!strcmp(c, "compare")) return cmd_compare(argc - 1, argv + 1);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("raysift %s (%s)\n", RAYSIFT_VERSION, embree_ref_version());
         return 0;

@@ -121,17 +121,33 @@ typedef enum rs_isect {
 typedef enum rs_kernel {
     RS_KERNEL_SCALAR = 0,  /* one ray at a time: the reference every SIMD kernel is checked against */
     RS_KERNEL_STREAM = 1,  /* SIMD stream filtering (Wald et al. 2007) */
-    RS_KERNEL_PACKET = 2   /* SIMD packets of W rays (the paper's baseline) */
+    RS_KERNEL_PACKET = 2   /* SIMD packets of W consecutive rays (the paper's baseline); the
+                              caller orders rays so that a packet is a pixel block */
 } rs_kernel;
+
+/* SIMD-efficiency and work counters (definitions in docs/performance.md). A W-wide
+   ray/box or ray/triangle operation issues W lanes; a lane is active when it carries a ray
+   of the packet's active mask (packet kernel) or of the current substream (stream kernel);
+   the scalar kernel issues 1 active lane per test. Efficiency = active / issued. Work per
+   ray = *_active / rays. Counting runs a separately compiled variant of each kernel; the
+   default variant has no counting code at all. */
+typedef struct rs_stats {
+    uint64_t rays;                            /* rays given to the trace call */
+    uint64_t box_ops, box_issued, box_active; /* ray/box operations and their lanes */
+    uint64_t tri_ops, tri_issued, tri_active; /* ray/triangle operations and their lanes */
+    uint64_t nodes_active;                    /* node visits, summed over rays */
+    uint64_t shade_ops, shade_issued, shade_active; /* shading stage (renderer) */
+} rs_stats;
 
 /* Trace options. NULL means defaults (listed beside each field). */
 typedef struct rs_options {
     rs_isect isect;       /* default RS_ISECT_WATERTIGHT */
     int robust_bounds;    /* 1 (default): Ize 2013 conservative box test; 0: fast, can miss boxes */
-    rs_kernel kernel;     /* default RS_KERNEL_SCALAR until the SIMD kernels are enabled */
+    rs_kernel kernel;     /* default RS_KERNEL_STREAM */
     unsigned width;       /* SIMD width for stream/packet kernels: 4, 8 or 16 (default 8) */
     size_t stream_size;   /* rays per stream for the stream kernel; 0 = default 65536 */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
+    rs_stats *stats;      /* NULL (default): no counting; else the counters are added to it */
 } rs_options;
 
 /* Fills *opt with the defaults. */

@@ -1,19 +1,38 @@
 /* The public trace entry points: validate arguments, resolve options, split the rays
- * over OpenMP threads when asked, and dispatch to a kernel. */
+ * over OpenMP threads when asked, and dispatch to a kernel (and to its counting variant
+ * when the caller wants statistics). */
+#include <string.h>
+
 #include "scene.h"
 
 void rs_options_default(rs_options *opt)
 {
     opt->isect = RS_ISECT_WATERTIGHT;
     opt->robust_bounds = 1;
-    opt->kernel = RS_KERNEL_SCALAR;
+    opt->kernel = RS_KERNEL_STREAM;
     opt->width = 8;
     opt->stream_size = 65536;
     opt->threads = 1;
+    opt->stats = NULL;
 }
 
-typedef void (*kernel_fn)(const rs_scene *, const rs_rays *, size_t, size_t, rs_hit *,
-                          const rs_trace_cfg *);
+/* [closest/any][plain/stats] for one kernel and width */
+typedef struct kernel_set {
+    rs_kernel_fn fn[2][2];
+} kernel_set;
+
+#define SET(kind, W) { { { rs_##kind##_closest_w##W, rs_##kind##_closest_w##W##s }, \
+                         { rs_##kind##_any_w##W, rs_##kind##_any_w##W##s } } }
+static const kernel_set scalar_set = SET(scalar, 1);
+static const kernel_set stream_sets[3] = { SET(stream, 4), SET(stream, 8), SET(stream, 16) };
+static const kernel_set packet_sets[3] = { SET(packet, 4), SET(packet, 8), SET(packet, 16) };
+
+static void add_stats(rs_stats *to, const rs_stats *from)
+{
+    uint64_t *a = (uint64_t *)to;
+    const uint64_t *b = (const uint64_t *)from;
+    for (size_t i = 0; i < sizeof(rs_stats) / sizeof(uint64_t); i++) a[i] += b[i];
+}
 
 static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt, int any)
@@ -28,22 +47,37 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     if ((o.isect != RS_ISECT_WATERTIGHT && o.isect != RS_ISECT_MOLLER_TRUMBORE) ||
         (o.width != 4 && o.width != 8 && o.width != 16))
         return RS_ERR_ARGUMENT;
-    kernel_fn fn;
+    int wi = o.width == 4 ? 0 : o.width == 8 ? 1 : 2;
+    const kernel_set *ks;
     switch (o.kernel) {
-    case RS_KERNEL_SCALAR: fn = any ? rs_scalar_any_w1 : rs_scalar_closest_w1; break;
+    case RS_KERNEL_SCALAR: ks = &scalar_set; break;
+    case RS_KERNEL_STREAM: ks = &stream_sets[wi]; break;
+    case RS_KERNEL_PACKET: ks = &packet_sets[wi]; break;
     default: return RS_ERR_ARGUMENT;
     }
-    rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0 };
-    if (o.threads > 1 && n > 4096) {
-        const size_t chunk = 1024;
+    rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
+    rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, o.stream_size ? o.stream_size : 65536 };
+    /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet
+       width, so packets never straddle chunks) otherwise. */
+    size_t chunk = o.kernel == RS_KERNEL_STREAM ? cfg.stream_size : 1024;
+    if (o.threads > 1 && n > chunk) {
         long nchunks = (long)((n + chunk - 1) / chunk);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(o.threads)
-        for (long c = 0; c < nchunks; c++) {
-            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            fn(s, rays, b, e, hits, &cfg);
+#pragma omp parallel num_threads(o.threads)
+        {
+            rs_stats local;
+            memset(&local, 0, sizeof local);
+#pragma omp for schedule(dynamic, 1)
+            for (long c = 0; c < nchunks; c++) {
+                size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+                fn(s, rays, b, e, hits, &cfg, o.stats ? &local : NULL);
+            }
+            if (o.stats) {
+#pragma omp critical(rs_stats_add)
+                add_stats(o.stats, &local);
+            }
         }
     } else {
-        fn(s, rays, 0, n, hits, &cfg);
+        fn(s, rays, 0, n, hits, &cfg, o.stats);
     }
     return RS_OK;
 }

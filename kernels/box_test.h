@@ -8,12 +8,17 @@
  * Fast mode computes bound*inv_dir - org*inv_dir (what FMA-based traversals do); far from
  * the origin the subtraction cancels and the test can reject boxes the ray does hit.
  *
+ * Planes are chosen per ray by the sign of the inverse direction (near = bmin where
+ * inv >= 0, else bmax; Williams et al., "An Efficient and Robust Ray-Box Intersection
+ * Algorithm", JGT 2005), so each slab side is computed on its own.
+ *
  * NaN discipline: a zero direction component gives inv = +-inf (the sign of the zero is
- * kept), and an origin exactly on that slab's plane gives 0*inf = NaN. The ray then lies
- * in the box's face plane, inside the closed slab, so that axis must not constrain it: an
- * axis with a NaN distance is skipped. (Clamping inv to a large finite value instead would
- * send such a ray out of the box at t = 0 and leave holes where triangle edges lie on box
- * faces, e.g. axis-aligned rays through the vertices of axis-aligned walls.)
+ * kept), and an origin exactly on a slab plane gives 0*inf = NaN for that side alone. The
+ * ray then lies in the box's face plane, inside the closed slab, so that side must not
+ * constrain it: the accumulation "take t only if t > tmin" (resp. "< tmax") discards a
+ * NaN. (Clamping inv to a large finite value instead sends such a ray out of the box at
+ * t = 0 and leaves holes where triangle edges lie on box faces, e.g. axis-aligned rays
+ * through the vertices of axis-aligned walls.)
  */
 #ifndef RS_BOX_TEST_H
 #define RS_BOX_TEST_H
@@ -24,16 +29,12 @@
 #define RS_FAR_UP 1.0000004f
 #define RS_FAR_DOWN 0.9999996f
 
-/* Accumulates one axis' slab [t0, t1] (unordered) into [*tmin, *tmax]. */
-static inline void box_slab(vfloat t0, vfloat t1, vfloat *tmin, vfloat *tmax, int robust)
+/* Accumulates one slab side: near distance tn and far distance tf of one axis. */
+static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax, int robust)
 {
-    vmask swap = t0 > t1;
-    vfloat tn = vsel(swap, t1, t0);
-    vfloat tf = vsel(swap, t0, t1);
     if (robust) tf = tf * vsel(tf >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
-    vmask ordered = (tn == tn) & (tf == tf);
-    *tmin = vsel(ordered & (tn > *tmin), tn, *tmin);
-    *tmax = vsel(ordered & (tf < *tmax), tf, *tmax);
+    *tmin = vsel(tn > *tmin, tn, *tmin);
+    *tmax = vsel(tf < *tmax, tf, *tmax);
 }
 
 /* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
@@ -42,14 +43,18 @@ static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, cons
                              int robust, vfloat *tentry)
 {
     vfloat tmin = r->tnear, tmax = tfar;
+    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
+    vfloat lx = vsel(nx, vsplat(bmax[0]), vsplat(bmin[0])), hx = vsel(nx, vsplat(bmin[0]), vsplat(bmax[0]));
+    vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
+    vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
     if (robust) {
-        box_slab((bmin[0] - r->ox) * r->ix, (bmax[0] - r->ox) * r->ix, &tmin, &tmax, 1);
-        box_slab((bmin[1] - r->oy) * r->iy, (bmax[1] - r->oy) * r->iy, &tmin, &tmax, 1);
-        box_slab((bmin[2] - r->oz) * r->iz, (bmax[2] - r->oz) * r->iz, &tmin, &tmax, 1);
+        box_slab((lx - r->ox) * r->ix, (hx - r->ox) * r->ix, &tmin, &tmax, 1);
+        box_slab((ly - r->oy) * r->iy, (hy - r->oy) * r->iy, &tmin, &tmax, 1);
+        box_slab((lz - r->oz) * r->iz, (hz - r->oz) * r->iz, &tmin, &tmax, 1);
     } else {
-        box_slab(bmin[0] * r->ix - r->oix, bmax[0] * r->ix - r->oix, &tmin, &tmax, 0);
-        box_slab(bmin[1] * r->iy - r->oiy, bmax[1] * r->iy - r->oiy, &tmin, &tmax, 0);
-        box_slab(bmin[2] * r->iz - r->oiz, bmax[2] * r->iz - r->oiz, &tmin, &tmax, 0);
+        box_slab(lx * r->ix - r->oix, hx * r->ix - r->oix, &tmin, &tmax, 0);
+        box_slab(ly * r->iy - r->oiy, hy * r->iy - r->oiy, &tmin, &tmax, 0);
+        box_slab(lz * r->iz - r->oiz, hz * r->iz - r->oiz, &tmin, &tmax, 0);
     }
     *tentry = tmin;
     return tmin <= tmax;

@@ -52,6 +52,7 @@ static inline vfloat vasfloat(vint a) { vfloat r; memcpy(&r, &a, sizeof r); retu
 #if RS_W != 4 && RS_W != 8 && RS_W != 16
 #error "RS_W must be 1, 4, 8 or 16"
 #endif
+#include <immintrin.h>
 typedef float vfloat __attribute__((vector_size(4 * RS_W)));
 typedef int32_t vint __attribute__((vector_size(4 * RS_W)));
 typedef vint vmask; /* lanes 0 or -1 */
@@ -64,9 +65,17 @@ static inline vint vseli(vmask m, vint a, vint b) { return (m & a) | (~m & b); }
 /* Bit i set where lane i of m is set. */
 static inline unsigned vmovemask(vmask m)
 {
+#if RS_W == 16 && defined(__AVX512DQ__)
+    return (unsigned)_mm512_movepi32_mask((__m512i)m);
+#elif RS_W == 8 && defined(__AVX__)
+    return (unsigned)_mm256_movemask_ps((__m256)m);
+#elif RS_W == 4 && defined(__SSE__)
+    return (unsigned)_mm_movemask_ps((__m128)m);
+#else
     unsigned r = 0;
     for (int i = 0; i < RS_W; i++) r |= (unsigned)(m[i] < 0) << i;
     return r;
+#endif
 }
 static inline int vany(vmask m) { return vmovemask(m) != 0; }
 static inline int vall(vmask m) { return vmovemask(m) == (1u << RS_W) - 1u; }
@@ -90,6 +99,75 @@ static inline vfloat vabs(vfloat a) { return (vfloat)((vint)a & 0x7fffffff); }
 /* Bit casts (the same bits read as the other type). */
 static inline vint vasint(vfloat a) { return (vint)a; }
 static inline vfloat vasfloat(vint a) { return (vfloat)a; }
+#endif
+
+#if RS_W > 1
+/* lane i = base[idx[i]]. AVX2/AVX-512 gather instructions where the target has them. */
+static inline vfloat vgather(const float *base, vint idx)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return (vfloat)_mm512_i32gather_ps((__m512i)idx, base, 4);
+#elif RS_W == 8 && defined(__AVX2__)
+    return (vfloat)_mm256_i32gather_ps(base, (__m256i)idx, 4);
+#elif RS_W == 4 && defined(__AVX2__)
+    return (vfloat)_mm_i32gather_ps(base, (__m128i)idx, 4);
+#else
+    vfloat r;
+    for (int i = 0; i < RS_W; i++) r[i] = base[idx[i]];
+    return r;
+#endif
+}
+static inline vint vgatheri(const int32_t *base, vint idx)
+{
+    return vasint(vgather((const float *)base, idx));
+}
+
+/* Portable compaction: writes the lanes of v whose bit is set in bits to out, in lane
+   order; returns how many. Branch-free: every lane is stored, the count advances by the
+   bit, so out needs room for RS_W elements. */
+static inline unsigned vcompress_portable(int32_t *out, vint v, unsigned bits)
+{
+    unsigned k = 0;
+    for (int i = 0; i < RS_W; i++) {
+        out[k] = v[i];
+        k += (bits >> i) & 1u;
+    }
+    return k;
+}
+
+/* Compaction with the hardware compress-store (AVX-512F, and AVX-512VL for 4 and 8 lanes)
+   where the target has it, else the portable path. Same contract as vcompress_portable
+   except that only the written elements are touched. */
+static inline unsigned vcompress(int32_t *out, vint v, unsigned bits)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    _mm512_mask_compressstoreu_epi32(out, (__mmask16)bits, (__m512i)v);
+    return (unsigned)__builtin_popcount(bits);
+#elif RS_W == 8 && defined(__AVX512VL__)
+    _mm256_mask_compressstoreu_epi32(out, (__mmask8)bits, (__m256i)v);
+    return (unsigned)__builtin_popcount(bits);
+#elif RS_W == 4 && defined(__AVX512VL__)
+    _mm_mask_compressstoreu_epi32(out, (__mmask8)bits, (__m128i)v);
+    return (unsigned)__builtin_popcount(bits);
+#else
+    return vcompress_portable(out, v, bits);
+#endif
+}
+
+/* 1 when vcompress uses a hardware instruction at this width and target. */
+#if (RS_W == 16 && defined(__AVX512F__)) || (RS_W <= 8 && defined(__AVX512VL__))
+#define RS_HW_COMPRESS 1
+#else
+#define RS_HW_COMPRESS 0
+#endif
+
+/* Lane indices 0, 1, ..., RS_W-1. */
+static inline vint viota(void)
+{
+    vint r;
+    for (int i = 0; i < RS_W; i++) r[i] = i;
+    return r;
+}
 #endif
 
 /* Complement of a mask, in either representation. */

@@ -3,6 +3,7 @@
  * closest hit. It uses the same box and triangle tests as the SIMD kernels (box_test.h,
  * triangle_test.h), so every SIMD kernel can be checked against it bit for bit. */
 #include "scene.h"
+#include "stats.h"
 #include "box_test.h"
 #include "triangle_test.h"
 
@@ -18,8 +19,9 @@ static inline int isect(const vray *r, float tfar, const float *p, int mt, float
 }
 
 static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *h,
-                      const rs_trace_cfg *cfg, int any)
+                      const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
+    (void)st;
     vray r;
     rs_hit_miss(h);
     if (!ray_setup(&r, rays->org_x[i], rays->org_y[i], rays->org_z[i], rays->dir_x[i],
@@ -32,15 +34,18 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     stack_entry stack[RS_BVH_MAX_DEPTH + 2];
     int sp = 0;
     float te;
+    RS_COUNT(st, box_ops, 1); RS_COUNT(st, box_issued, 1); RS_COUNT(st, box_active, 1);
     if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, robust, &te)) return;
     stack[sp++] = (stack_entry){ 0, te };
     while (sp > 0) {
         stack_entry e = stack[--sp];
         if (e.tentry > tfar) continue;
         const rs_node *n = &s->nodes[e.node];
+        RS_COUNT(st, nodes_active, 1);
         if (n->count > 0) {
             for (uint32_t k = n->index; k < n->index + n->count; k++) {
-                float t, u, v;
+                float t = 0.0f, u = 0.0f, v = 0.0f;
+                RS_COUNT(st, tri_ops, 1); RS_COUNT(st, tri_issued, 1); RS_COUNT(st, tri_active, 1);
                 if (isect(&r, tfar, &s->tri_verts[9 * (size_t)k], mt, &t, &u, &v)) {
                     tfar = t; hu = u; hv = v;
                     best = s->tri_prim[k];
@@ -51,6 +56,7 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
         }
         const rs_node *l = &s->nodes[n->index], *rn = l + 1;
         float tl, tr;
+        RS_COUNT(st, box_ops, 2); RS_COUNT(st, box_issued, 2); RS_COUNT(st, box_active, 2);
         int hl = box_test(&r, tfar, l->bmin, l->bmax, robust, &tl);
         int hr = box_test(&r, tfar, rn->bmin, rn->bmax, robust, &tr);
         if (hl && hr) {
@@ -76,14 +82,16 @@ done:
     }
 }
 
-void RS_FN(rs_scalar_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                              rs_hit *hits, const rs_trace_cfg *cfg)
+void RS_KFN(rs_scalar_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                               rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
 {
-    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 0);
+    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 0, st);
+    RS_COUNT(st, rays, end - begin);
 }
 
-void RS_FN(rs_scalar_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                          rs_hit *hits, const rs_trace_cfg *cfg)
+void RS_KFN(rs_scalar_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                           rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
 {
-    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 1);
+    for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 1, st);
+    RS_COUNT(st, rays, end - begin);
 }

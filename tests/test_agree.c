@@ -42,6 +42,7 @@ static void check_rays(const char *scene, const char *kind, const scene_data *sd
 
     rs_options opt;
     rs_options_default(&opt);
+    opt.kernel = RS_KERNEL_SCALAR;
     opt.threads = 2;
     ok(rs_trace_closest(s, &rays, n, h, &opt) == RS_OK, "%s %s: rs_trace_closest returns RS_OK", scene, kind);
     exact_score sc = exact_score_hits(er, h, n);

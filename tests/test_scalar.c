@@ -1,4 +1,5 @@
-/* The scalar reference kernel on hand-made cases whose answers are known exactly:
+/* Every kernel (scalar reference, stream and packet at widths 4, 8, 16) on hand-made
+ * cases whose answers are known exactly:
  * hit values, both faces, the tnear < t <= tfar convention at its boundaries, invalid rays
  * (miss record, neighbours unaffected), tiny and huge directions, shared-edge rays, and the
  * API's argument checks. */
@@ -19,8 +20,10 @@ static rs_scene *one_triangle(void)
     return s;
 }
 
-/* Traces one ray with every test and bounds mode; returns the closest-hit record of the
-   watertight/robust combination and checks the others agree on hit/miss. */
+/* Traces one ray with the scalar reference (watertight, robust) and returns its record;
+   *modes_agree says whether every other kernel, width, test and bounds mode, closest and
+   any hit, agrees on hit/miss, and every watertight/robust closest hit gives the
+   reference's record bit for bit. */
 static rs_hit trace1(const rs_scene *s, float ox, float oy, float oz, float dx, float dy, float dz,
                      float tn, float tf, int *modes_agree)
 {
@@ -28,17 +31,26 @@ static rs_hit trace1(const rs_scene *s, float ox, float oy, float oz, float dx, 
     rs_hit h, g;
     rs_options o;
     rs_options_default(&o);
+    o.kernel = RS_KERNEL_SCALAR;
     rs_trace_closest(s, &r, 1, &h, &o);
     *modes_agree = 1;
-    for (int isect = 0; isect < 2; isect++)
-        for (int rob = 0; rob < 2; rob++) {
-            o.isect = (rs_isect)isect;
-            o.robust_bounds = rob;
-            rs_trace_closest(s, &r, 1, &g, &o);
-            *modes_agree &= (g.prim == RS_INVALID) == (h.prim == RS_INVALID);
-            rs_trace_any(s, &r, 1, &g, &o);
-            *modes_agree &= (g.prim == RS_INVALID) == (h.prim == RS_INVALID);
-        }
+    const rs_kernel kinds[3] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET };
+    const unsigned widths[3] = { 4, 8, 16 };
+    for (int kk = 0; kk < 3; kk++)
+        for (int wi = 0; wi < 3; wi++)
+            for (int isect = 0; isect < 2; isect++)
+                for (int rob = 0; rob < 2; rob++) {
+                    rs_options_default(&o);
+                    o.kernel = kinds[kk];
+                    o.width = widths[wi];
+                    o.isect = (rs_isect)isect;
+                    o.robust_bounds = rob;
+                    rs_trace_closest(s, &r, 1, &g, &o);
+                    *modes_agree &= (g.prim == RS_INVALID) == (h.prim == RS_INVALID);
+                    if (isect == 0 && rob == 1) *modes_agree &= memcmp(&g, &h, sizeof g) == 0;
+                    rs_trace_any(s, &r, 1, &g, &o);
+                    *modes_agree &= (g.prim == RS_INVALID) == (h.prim == RS_INVALID);
+                }
     return h;
 }
 
@@ -78,9 +90,15 @@ int main(void)
     h = trace1(s, 0.25f, 0.5f, 0, 1, 0, 0, -1, 1, &agree);
     ok(is_miss(&h) && agree, "a ray in the triangle's plane never hits");
     h = trace1(s, 0.5f, 0.5f, 1, 0, 0, -1, 0, INFINITY, &agree);
-    ok(h.prim == 0, "a ray exactly through the hypotenuse hits (edges are inclusive)");
+    ok(h.prim == 0 && agree, "a ray exactly through the hypotenuse hits (edges are inclusive)");
     h = trace1(s, 0, 0, 1, 0, 0, -1, 0, INFINITY, &agree);
-    ok(h.prim == 0, "a ray exactly through a vertex hits");
+    ok(h.prim == 0 && agree, "a ray exactly through a vertex hits");
+    h = trace1(s, 0, 0, 1, -0.0f, -0.0f, -1, 0, INFINITY, &agree);
+    ok(h.prim == 0 && agree, "a ray with -0 components, on two box faces, through a vertex hits");
+    h = trace1(s, 1, 0, 1, -0.0f, 0.0f, -1, 0.5f, INFINITY, &agree);
+    ok(h.prim == 0 && agree, "origin on the box's far faces (x = max, y = min) with +-0 components: hits");
+    h = trace1(s, 0.5f, 0.25f, 0, 1, 0, 0, -1, 1, &agree);
+    ok(is_miss(&h) && agree, "a ray lying in the triangle's plane, inside it, never hits");
 
     /* invalid rays among valid ones: each a miss, the neighbours unchanged */
     enum { N = 12 };
@@ -92,14 +110,22 @@ int main(void)
     tn[7] = 5; tf[7] = 1; oz[8] = -INFINITY; dz[9] = -NAN; tf[10] = -INFINITY;
     rs_rays r = { ox, oy, oz, dx, dy, dz, tn, tf };
     rs_hit hs[N];
-    ok(rs_trace_closest(s, &r, N, hs, NULL) == RS_OK, "stream with invalid rays traces");
-    int good = 1;
-    for (int i = 0; i < N; i++) {
-        int valid = i == 0 || i == 11;
-        good &= valid ? (hs[i].prim == 0 && hs[i].t == 1.0f) : is_miss(&hs[i]);
-    }
+    int good = 1, traced = 1;
+    for (int kk = 0; kk < 3; kk++)
+        for (unsigned w = 4; w <= 16; w *= 2)
+            for (int any = 0; any < 2; any++) {
+                rs_options ko;
+                rs_options_default(&ko);
+                ko.kernel = kk == 0 ? RS_KERNEL_SCALAR : kk == 1 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
+                ko.width = w;
+                traced &= (any ? rs_trace_any(s, &r, N, hs, &ko) : rs_trace_closest(s, &r, N, hs, &ko)) == RS_OK;
+                for (int i = 0; i < N; i++) {
+                    int valid = i == 0 || i == 11;
+                    good &= valid ? (hs[i].prim == 0 && hs[i].t == 1.0f) : is_miss(&hs[i]);
+                }
+            }
+    ok(traced, "streams with invalid rays trace (every kernel and width, closest and any)");
     ok(good, "NaN/Inf origin, direction, tnear, tfar; zero direction; tnear > tfar: miss records; valid neighbours hit");
-    ok(rs_trace_any(s, &r, N, hs, NULL) == RS_OK, "any-hit stream with invalid rays traces");
 
     /* API contract */
     rs_options o;
@@ -150,15 +176,18 @@ int main(void)
             rs_rays rr = { &oxv, &oyv, &ozv, &dxv, &dyv, &dzv, &tnv, &tfv };
             rs_hit hh;
             rays++;
-            for (int m = 0; m < 2; m++) {
-                rs_options_default(&o);
-                o.isect = (rs_isect)m;
-                rs_trace_closest(s, &rr, 1, &hh, &o);
-                holes[m] += hh.prim == RS_INVALID;
-            }
+            for (int m = 0; m < 2; m++)
+                for (int kk = 0; kk < 3; kk++) {
+                    rs_options_default(&o);
+                    o.isect = (rs_isect)m;
+                    o.kernel = kk == 0 ? RS_KERNEL_SCALAR : kk == 1 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
+                    o.width = 16;
+                    rs_trace_closest(s, &rr, 1, &hh, &o);
+                    holes[m] += hh.prim == RS_INVALID;
+                }
         }
     }
-    ok(holes[0] == 0, "watertight: no holes on %d rays through the shared diagonal (%d)", rays, holes[0]);
+    ok(holes[0] == 0, "watertight, every kernel: no holes on %d rays through the shared diagonal (%d)", rays, holes[0]);
     diag("Moller-Trumbore holes on the same rays: %d", holes[1]);
     rs_scene_destroy(s);
     return tap_done();

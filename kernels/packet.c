@@ -1,0 +1,124 @@
+/* Packet traversal, the paper's baseline (Wald et al. 2007, Table 1): W consecutive rays
+ * (the caller lays them out as 2x2 pixels at W = 4, 4x2 at W = 8, 4x4 at W = 16) traverse
+ * the BVH together with an active mask. A packet visits a node if any active ray hits its
+ * box; children are visited near-first by the direction of the packet's first active ray
+ * along the split axis; at a leaf every triangle is tested against the whole packet.
+ * Compiled once per width and once more with the counters (stats.h). */
+#include "box_test.h"
+#include "scene.h"
+#include "stats.h"
+#include "triangle_test.h"
+
+typedef struct pframe {
+    uint32_t node;
+    vmask mask;
+} pframe;
+
+static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m, rs_hit *hits,
+                         const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
+    (void)st;
+    vfloat a[8];
+    const float *src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
+    for (int k = 0; k < 8; k++) {
+        if (m == RS_W) a[k] = vload(src[k] + b);
+        else
+            {
+                a[k] = vsplat(0.0f);
+                for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
+            }
+    }
+    vray r;
+    const vint iota = viota();
+    vmask valid = ray_setup(&r, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & (iota < m);
+    vfloat tf = r.tfar, bt = vsplat(0.0f), bu = bt, bv = bt;
+    vint bp = vspliti((int32_t)RS_INVALID);
+    if (s->nodes && vany(valid)) {
+        pframe stack[RS_BVH_MAX_DEPTH + 2];
+        int sp = 0;
+        vfloat te;
+        vmask root = box_test(&r, tf, s->nodes[0].bmin, s->nodes[0].bmax, robust, &te) & valid;
+        RS_COUNT(st, box_ops, 1);
+        RS_COUNT(st, box_issued, RS_W);
+        RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
+        if (vany(root)) stack[sp++] = (pframe){ 0, root };
+        while (sp > 0) {
+            pframe f = stack[--sp];
+            if (any) f.mask = f.mask & (tf > -__builtin_inff());
+            unsigned bits = vmovemask(f.mask);
+            if (!bits) continue;
+            int active = __builtin_popcount(bits);
+            (void)active;
+            RS_COUNT(st, nodes_active, active);
+            const rs_node *nd = &s->nodes[f.node];
+            if (nd->count > 0) {
+                for (uint32_t k = nd->index; k < nd->index + nd->count; k++) {
+                    vfloat t = vsplat(0.0f), u = t, v = t;
+                    const float *p = &s->tri_verts[9 * (size_t)k];
+                    vmask h = (mt ? tri_moller_trumbore(&r, tf, p, &t, &u, &v) : tri_watertight(&r, tf, p, &t, &u, &v)) & f.mask;
+                    RS_COUNT(st, tri_ops, 1);
+                    RS_COUNT(st, tri_issued, RS_W);
+                    RS_COUNT(st, tri_active, active);
+                    if (!vany(h)) continue;
+                    bt = vsel(h, t, bt); bu = vsel(h, u, bu); bv = vsel(h, v, bv);
+                    bp = vseli(h, vspliti((int32_t)s->tri_prim[k]), bp);
+                    tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, tf);
+                    if (any) f.mask = f.mask & vnot(h);
+                }
+                continue;
+            }
+            const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
+            vfloat tl, tr;
+            vmask hl = box_test(&r, tf, l->bmin, l->bmax, robust, &tl) & f.mask;
+            vmask hr = box_test(&r, tf, rn->bmin, rn->bmax, robust, &tr) & f.mask;
+            RS_COUNT(st, box_ops, 2);
+            RS_COUNT(st, box_issued, 2 * RS_W);
+            RS_COUNT(st, box_active, 2 * active);
+            int first = __builtin_ctz(bits);
+            const vfloat *dirs[3] = { &r.dx, &r.dy, &r.dz };
+            int right_first = VLANE(*dirs[nd->axis], first) < 0.0f;
+            int anyl = vany(hl), anyr = vany(hr);
+            if (right_first) {
+                if (anyl) stack[sp++] = (pframe){ nd->index, hl };
+                if (anyr) stack[sp++] = (pframe){ nd->index + 1, hr };
+            } else {
+                if (anyr) stack[sp++] = (pframe){ nd->index + 1, hr };
+                if (anyl) stack[sp++] = (pframe){ nd->index, hl };
+            }
+        }
+    }
+    for (int i = 0; i < m; i++) {
+        rs_hit *h = &hits[b + (size_t)i];
+        if (bp[i] == (int32_t)RS_INVALID) {
+            rs_hit_miss(h);
+        } else {
+            h->t = bt[i] * r.tscale[i];
+            h->u = bu[i];
+            h->v = bv[i];
+            h->prim = (uint32_t)bp[i];
+        }
+    }
+}
+
+static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
+                const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    for (size_t b = begin; b < end; b += RS_W) {
+        int m = end - b < (size_t)RS_W ? (int)(end - b) : RS_W;
+        trace_packet(s, rays, b, m, hits, cfg, any, st);
+    }
+    RS_COUNT(st, rays, end - begin);
+}
+
+void RS_KFN(rs_packet_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                               rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
+{
+    run(s, rays, begin, end, hits, cfg, 0, st);
+}
+
+void RS_KFN(rs_packet_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                           rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
+{
+    run(s, rays, begin, end, hits, cfg, 1, st);
+}

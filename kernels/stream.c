@@ -1,0 +1,310 @@
+/* SIMD ray stream traversal (Wald, Gribble, Boulos & Kensler, "SIMD Ray Stream Tracing",
+ * 2007; Gribble & Ramani, "Coherent Ray Tracing via Stream Filtering", 2008), compiled
+ * once per width W (4, 8, 16) and once more with the counters (stats.h).
+ *
+ * A stream of up to cfg->stream_size rays is set up once into structure-of-arrays storage
+ * (ray.h). Substreams are arrays of ray indices. The whole stream enters at the root; at
+ * an inner node the node's substream is filtered against the near child's box (W rays at
+ * a time, survivors compacted in order, filter.h) and the child is visited; then the same
+ * substream is filtered against the far child, with the distances the near child found,
+ * so rays whose hit is now closer than the far box are dropped. Near is decided by the
+ * substream's dominant direction along the split axis (counted while filtering). At a
+ * leaf the substream's rays are tested W at a time against each of its triangles.
+ *
+ * Memory: one workspace per call (per thread): the SoA rays, and a pool in which each
+ * level of the depth-first walk keeps one substream; it is allocated once with room for
+ * 4 streams and grows geometrically if a deep walk ever needs more (never per node).
+ */
+#include <stdlib.h>
+
+#include "box_test.h"
+#include "filter.h"
+#include "scene.h"
+#include "stats.h"
+#include "triangle_test.h"
+
+/* Structure-of-arrays ray storage of one stream (scaled parametrisation, see ray.h). */
+typedef struct stream_ws {
+    float *ox, *oy, *oz, *dx, *dy, *dz, *ix, *iy, *iz, *oix, *oiy, *oiz;
+    float *sx, *sy, *sz, *tnear, *tfar, *tscale, *ht, *hu, *hv;
+    int32_t *kx, *ky, *kz, *prim;
+    float *block;  /* one allocation behind every array above */
+    int32_t *pool; /* substreams */
+    size_t pool_cap, cap;
+} stream_ws;
+
+static int ws_init(stream_ws *w, size_t cap)
+{
+    const size_t stride = cap + RS_W;
+    w->cap = cap;
+    w->block = malloc(25 * stride * sizeof(float));
+    w->pool_cap = 4 * stride;
+    w->pool = malloc(w->pool_cap * sizeof(int32_t));
+    if (!w->block || !w->pool) return -1;
+    float **f[21] = { &w->ox, &w->oy, &w->oz, &w->dx, &w->dy, &w->dz, &w->ix, &w->iy, &w->iz,
+                      &w->oix, &w->oiy, &w->oiz, &w->sx, &w->sy, &w->sz, &w->tnear, &w->tfar,
+                      &w->tscale, &w->ht, &w->hu, &w->hv };
+    for (int k = 0; k < 21; k++) *f[k] = w->block + (size_t)k * stride;
+    int32_t **g[4] = { &w->kx, &w->ky, &w->kz, &w->prim };
+    for (int k = 0; k < 4; k++) *g[k] = (int32_t *)(w->block + (size_t)(21 + k) * stride);
+    return 0;
+}
+
+static void ws_free(stream_ws *w)
+{
+    free(w->block);
+    free(w->pool);
+}
+
+/* Makes room for need more pool entries (plus slack) above top. */
+static int pool_reserve(stream_ws *w, size_t top, size_t need)
+{
+    if (top + need + RS_W <= w->pool_cap) return 0;
+    size_t c = w->pool_cap;
+    while (top + need + RS_W > c) c *= 2;
+    int32_t *p = realloc(w->pool, c * sizeof(int32_t));
+    if (!p) return -1;
+    w->pool = p;
+    w->pool_cap = c;
+    return 0;
+}
+
+/* Loads rays [b, b+m) of the caller's arrays (m <= W) into one vray; lanes >= m get a
+   harmless copy of lane 0 and are reported invalid. */
+static inline vmask load_rays(const rs_rays *r, size_t b, int m, vray *out)
+{
+    vfloat a[8];
+    const float *src[8] = { r->org_x, r->org_y, r->org_z, r->dir_x, r->dir_y, r->dir_z, r->tnear, r->tfar };
+    for (int k = 0; k < 8; k++) {
+        if (m == RS_W) {
+            a[k] = vload(src[k] + b);
+        } else {
+            {
+                a[k] = vsplat(0.0f);
+                for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
+            }
+        }
+    }
+    vmask lanes = viota() < m;
+    return ray_setup(out, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & lanes;
+}
+
+/* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
+   indices are written to idx (in order). */
+static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vray r;
+        vmask ok = load_rays(rays, b + i, m, &r);
+        vstore(w->ox + i, r.ox); vstore(w->oy + i, r.oy); vstore(w->oz + i, r.oz);
+        vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
+        vstore(w->ix + i, r.ix); vstore(w->iy + i, r.iy); vstore(w->iz + i, r.iz);
+        vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
+        vstore(w->sx + i, r.sx); vstore(w->sy + i, r.sy); vstore(w->sz + i, r.sz);
+        vstorei(w->kx + i, r.kx); vstorei(w->ky + i, r.ky); vstorei(w->kz + i, r.kz);
+        vstore(w->tnear + i, r.tnear); vstore(w->tfar + i, r.tfar); vstore(w->tscale + i, r.tscale);
+        vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
+        k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
+    }
+    return k;
+}
+
+/* Gathers what the box test needs for the rays idx. */
+static inline void gather_box(const stream_ws *w, vint idx, int robust, vray *r)
+{
+    r->ix = vgather(w->ix, idx); r->iy = vgather(w->iy, idx); r->iz = vgather(w->iz, idx);
+    r->tnear = vgather(w->tnear, idx);
+    if (robust) {
+        r->ox = vgather(w->ox, idx); r->oy = vgather(w->oy, idx); r->oz = vgather(w->oz, idx);
+    } else {
+        r->oix = vgather(w->oix, idx); r->oiy = vgather(w->oiy, idx); r->oiz = vgather(w->oiz, idx);
+    }
+}
+
+typedef struct box_ctx {
+    const stream_ws *w;
+    const rs_node *node;
+    const float *dir_axis; /* direction component along the node's split axis, or NULL */
+    size_t neg;            /* survivors with a negative component there */
+    rs_stats *st;
+} box_ctx;
+
+static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint idx, vmask lanes,
+                                                              int robust)
+{
+    vray r;
+    gather_box(c->w, idx, robust, &r);
+    vfloat te;
+    vmask hit = box_test(&r, vgather(c->w->tfar, idx), c->node->bmin, c->node->bmax, robust, &te) & lanes;
+    if (c->dir_axis) c->neg += (size_t)__builtin_popcount(vmovemask(hit & (vgather(c->dir_axis, idx) < 0.0f)));
+    RS_COUNT(c->st, box_ops, 1);
+    RS_COUNT(c->st, box_issued, RS_W);
+    RS_COUNT(c->st, box_active, __builtin_popcount(vmovemask(lanes)));
+    return hit;
+}
+static vmask box_group_robust(void *c, vint idx, vmask lanes) { return box_group(c, idx, lanes, 1); }
+static vmask box_group_fast(void *c, vint idx, vmask lanes) { return box_group(c, idx, lanes, 0); }
+
+/* Filters the substream in[0..n) against node's box into out; returns the survivors and
+   counts (in *neg) those whose direction is negative along the node's split axis. */
+static size_t filter_node(const stream_ws *w, const rs_node *node, const int32_t *in, size_t n,
+                          int32_t *out, int robust, size_t *neg, rs_stats *st)
+{
+    const float *axis_dir[3] = { w->dx, w->dy, w->dz };
+    box_ctx c = { w, node, node->count == 0 ? axis_dir[node->axis] : NULL, 0, st };
+    size_t k = robust ? stream_filter(in, n, out, box_group_robust, &c, 1)
+                      : stream_filter(in, n, out, box_group_fast, &c, 1);
+    *neg = c.neg;
+    return k;
+}
+
+/* Tests the substream's rays, W at a time, against every triangle of a leaf. */
+static void intersect_leaf(stream_ws *w, const rs_scene *s, const rs_node *leaf, const int32_t *in,
+                           size_t n, int mt, int any, rs_stats *st)
+{
+    const vint iota = viota();
+    (void)st;
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vmask lanes = iota < m;
+        vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
+        vray r;
+        r.ox = vgather(w->ox, idx); r.oy = vgather(w->oy, idx); r.oz = vgather(w->oz, idx);
+        r.tnear = vgather(w->tnear, idx);
+        if (mt) {
+            r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
+        } else {
+            r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
+            r.kx = vgatheri(w->kx, idx); r.ky = vgatheri(w->ky, idx); r.kz = vgatheri(w->kz, idx);
+        }
+        vfloat tf = vgather(w->tfar, idx);
+        vfloat bt = tf, bu = vsplat(0.0f), bv = vsplat(0.0f);
+        vint bp = vspliti((int32_t)RS_INVALID);
+        vmask hitany = iota < 0;
+        for (uint32_t k = leaf->index; k < leaf->index + leaf->count; k++) {
+            vfloat t = vsplat(0.0f), u = t, v = t;
+            const float *p = &s->tri_verts[9 * (size_t)k];
+            vmask h = (mt ? tri_moller_trumbore(&r, tf, p, &t, &u, &v) : tri_watertight(&r, tf, p, &t, &u, &v)) & lanes;
+            RS_COUNT(st, tri_ops, 1);
+            RS_COUNT(st, tri_issued, RS_W);
+            RS_COUNT(st, tri_active, m);
+            if (!vany(h)) continue;
+            bt = vsel(h, t, bt); bu = vsel(h, u, bu); bv = vsel(h, v, bv);
+            bp = vseli(h, vspliti((int32_t)s->tri_prim[k]), bp);
+            tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, tf);
+            hitany = hitany | h;
+        }
+        unsigned bits = vmovemask(hitany);
+        while (bits) {
+            int l = __builtin_ctz(bits);
+            bits &= bits - 1;
+            int32_t j = idx[l];
+            w->tfar[j] = tf[l];
+            w->ht[j] = bt[l];
+            w->hu[j] = bu[l];
+            w->hv[j] = bv[l];
+            w->prim[j] = bp[l];
+        }
+    }
+}
+
+/* One level of the depth-first walk: a node, its substream in the pool, and how far the
+   visit has gone (0: near child next, 1: far child next, 2: done). */
+typedef struct frame {
+    uint32_t node, near_first;
+    size_t off, len, neg;
+    int stage;
+} frame;
+
+static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b, size_t n,
+                        rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
+    size_t top = 0;
+    if (pool_reserve(w, 0, 2 * n)) return -1;
+    /* indices of the valid rays, then the root's substream after them */
+    size_t nv = setup_stream(w, rays, b, n, w->pool);
+    if (s->nodes && nv > 0) {
+        frame stack[RS_BVH_MAX_DEPTH + 2];
+        int sp = 0;
+        size_t neg;
+        size_t len = filter_node(w, &s->nodes[0], w->pool, nv, w->pool + nv, robust, &neg, st);
+        top = nv;
+        stack[sp++] = (frame){ 0, 0, top, len, neg, 0 };
+        top += len;
+        while (sp > 0) {
+            frame *f = &stack[sp - 1];
+            const rs_node *nd = &s->nodes[f->node];
+            RS_COUNT(st, nodes_active, f->stage == 0 ? f->len : 0);
+            if (nd->count > 0) {
+                intersect_leaf(w, s, nd, w->pool + f->off, f->len, mt, any, st);
+                top = f->off;
+                sp--;
+                continue;
+            }
+            if (f->stage == 2) {
+                top = f->off;
+                sp--;
+                continue;
+            }
+            if (f->stage == 0) f->near_first = 2 * f->neg > f->len ? 1u : 0u; /* 1: right child first */
+            uint32_t child = nd->index + (f->stage == 0 ? f->near_first : 1u - f->near_first);
+            f->stage++;
+            if (pool_reserve(w, top, f->len)) return -1;
+            const int32_t *in = w->pool + f->off;
+            size_t cl = filter_node(w, &s->nodes[child], in, f->len, w->pool + top, robust, &neg, st);
+            if (cl == 0) continue;
+            stack[sp++] = (frame){ child, 0, top, cl, neg, 0 };
+            top += cl;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        rs_hit *h = &hits[b + i];
+        if (w->prim[i] == (int32_t)RS_INVALID) {
+            rs_hit_miss(h);
+        } else {
+            h->t = w->ht[i] * w->tscale[i];
+            h->u = w->hu[i];
+            h->v = w->hv[i];
+            h->prim = (uint32_t)w->prim[i];
+        }
+    }
+    return 0;
+}
+
+/* Runs the streams of [begin, end); on allocation failure falls back to the scalar
+   reference kernel for the rest (same answers, no crash). */
+static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
+                const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    size_t ss = cfg->stream_size ? cfg->stream_size : 65536;
+    if (ss > end - begin) ss = end - begin;
+    stream_ws w;
+    int ok = ss > 0 && ws_init(&w, ss) == 0;
+    size_t b = begin;
+    while (ok && b < end) {
+        size_t n = end - b < ss ? end - b : ss;
+        if (trace_stream(&w, s, rays, b, n, hits, cfg, any, st) != 0) break;
+        RS_COUNT(st, rays, n);
+        b += n;
+    }
+    if (ss > 0) ws_free(&w);
+    if (b < end) {
+        if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
+        else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
+    }
+}
+
+void RS_KFN(rs_stream_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                               rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
+{
+    run(s, rays, begin, end, hits, cfg, 0, st);
+}
+
+void RS_KFN(rs_stream_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                           rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
+{
+    run(s, rays, begin, end, hits, cfg, 1, st);
+}
