@@ -16,7 +16,9 @@ endif
 WARN     := -Wall -Wextra -Werror -Wno-format-truncation
 BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC -fopenmp $(SAN)
 # Kernels: no FMA contraction, IEEE semantics (NaN and signed zero matter); see kernels/simd.h.
-KFLAGS   := -std=c11 $(WARN) $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
+# -Wno-psabi: 32/64-byte vectors passed between static functions on targets without AVX
+# only change an internal calling convention (the compiler splits them); nothing crosses the API.
+KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
 DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lstdc++ -lm -fopenmp $(SAN)
@@ -47,9 +49,10 @@ BENCH_BIN  := $(BUILD)/bench/rsbench-throughput
 
 HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h bench/*.h)
 
-.PHONY: all deps test test-unit test-asan bench install clean help
+.PHONY: all deps test test-unit test-asan test-portable bench install clean help
 .SECONDARY:
-all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(BENCH_BIN)
+EXTRA_TEST := $(BUILD)/tests/example_embed $(BUILD)/tests/header_cxx
+all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
 
 help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
@@ -101,15 +104,32 @@ $(BUILD)/bench/rsbench-%: bench/%.c $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DR
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -Ibench -o $@ $< $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
+# The embedding example (only the public header and the library) and a C++ build of the header.
+$(BUILD)/tests/example_embed: examples/embed.c include/raysift.h $(BUILD)/libraysift.a
+	@mkdir -p $(@D)
+	$(CC) -std=c11 $(WARN) $(BASEFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
+$(BUILD)/tests/header_cxx: tests/header_cxx.cpp include/raysift.h $(BUILD)/libraysift.a
+	@mkdir -p $(@D)
+	$(CXX) -std=c++11 $(WARN) -pedantic $(BASEFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
+
 # The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
 # subset under AddressSanitizer + UndefinedBehaviorSanitizer.
 test: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory test-unit
+	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory test-asan
 
+# Widths the target cannot run natively still build and run: a baseline x86-64 build (no
+# AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).
+PORTABLE_TESTS := test_filter_stats test_scalar test_kernels
+test-portable:
+	@$(MAKE) --no-print-directory BUILD=build-portable ARCH=x86-64 OPT=-O2 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
+	RAYSIFT_FAST=1 RAYSIFT=$(abspath build-portable/raysift) prove --exec '' $(PORTABLE_TESTS:%=build-portable/tests/%)
+
 test-unit: all
-	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN)
+	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
+	$(BUILD)/tests/example_embed
 
 test-asan:
 	@$(MAKE) --no-print-directory BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" all
@@ -133,4 +153,4 @@ install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
 	  tools/raysift.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/raysift.pc
 
 clean:
-	rm -rf build build-asan
+	rm -rf build build-asan build-portable

@@ -16,6 +16,7 @@
  * 4 streams and grows geometrically if a deep walk ever needs more (never per node).
  */
 #include <stdlib.h>
+#include <string.h>
 
 #include "box_test.h"
 #include "filter.h"
@@ -135,6 +136,7 @@ static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint id
                                                               int robust)
 {
     vray r;
+    memset(&r, 0, sizeof r);
     gather_box(c->w, idx, robust, &r);
     vfloat te;
     vmask hit = box_test(&r, vgather(c->w->tfar, idx), c->node->bmin, c->node->bmax, robust, &te) & lanes;
@@ -171,6 +173,7 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, const rs_node *leaf,
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
         vray r;
+        memset(&r, 0, sizeof r); /* fields the chosen test does not read stay defined */
         r.ox = vgather(w->ox, idx); r.oy = vgather(w->oy, idx); r.oz = vgather(w->oz, idx);
         r.tnear = vgather(w->tnear, idx);
         if (mt) {

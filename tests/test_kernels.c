@@ -1,0 +1,215 @@
+/* Every SIMD kernel (stream and packet) at every width (4, 8, 16), plain and counting
+ * variants, against the scalar reference on the same rays: real scenes when present and
+ * procedural ones; random, camera and diffuse rays; stream lengths 1, W-1, W+1, 1000 and
+ * 65536; invalid rays mixed in; every ray also traced again at a random position among
+ * the others (a random lane of a random group).
+ *
+ * They share the box and triangle tests with the reference, so a ray's record must be
+ * bit-identical to the reference's whenever both report the same triangle. A different
+ * triangle is allowed only for a tie (the same t) or for a ray the double-precision
+ * reference calls ambiguous (at an edge, where traversal order may decide). Any-hit must
+ * agree with closest-hit on hit/miss for every ray. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "exact_ref.h"
+#include "raygen.h"
+#include "tap.h"
+#include "testutil.h"
+
+static const rs_kernel kinds[2] = { RS_KERNEL_STREAM, RS_KERNEL_PACKET };
+static const char *kind_names[2] = { "stream", "packet" };
+static const unsigned widths[3] = { 4, 8, 16 };
+
+typedef struct verdict {
+    size_t bad, ties, ambiguous_diff;
+} verdict;
+
+static verdict compare(const rs_hit *ref, const rs_hit *h, const exact_result *er, size_t n)
+{
+    verdict v = { 0, 0, 0 };
+    for (size_t i = 0; i < n; i++) {
+        if (memcmp(&ref[i], &h[i], sizeof(rs_hit)) == 0) continue;
+        int both = ref[i].prim != RS_INVALID && h[i].prim != RS_INVALID;
+        if (both && ref[i].prim != h[i].prim && ref[i].t == h[i].t) v.ties++;
+        else if (er && er[i].cls == AMBIGUOUS) v.ambiguous_diff++;
+        else v.bad++;
+    }
+    return v;
+}
+
+static size_t hitmiss_diff(const rs_hit *a, const rs_hit *b, size_t n)
+{
+    size_t d = 0;
+    for (size_t i = 0; i < n; i++) d += (a[i].prim == RS_INVALID) != (b[i].prim == RS_INVALID);
+    return d;
+}
+
+/* Mixes invalid rays into a copy of rb at every 97th position. */
+static void poison(ray_buffer *rb)
+{
+    for (size_t i = 13; i < rb->count; i += 97) {
+        switch ((i / 97) % 5) {
+        case 0: rb->org_x[i] = NAN; break;
+        case 1: rb->dir_y[i] = INFINITY; break;
+        case 2: rb->dir_x[i] = rb->dir_y[i] = rb->dir_z[i] = 0; break;
+        case 3: rb->tnear[i] = NAN; break;
+        default: rb->tnear[i] = 10; rb->tfar[i] = 1; break;
+        }
+    }
+}
+
+static void check_set(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
+                      const ray_buffer *rb)
+{
+    size_t n = rb->count;
+    rs_rays rays = ray_buffer_view(rb);
+    rs_hit *ref = malloc(n * sizeof *ref), *h = malloc(n * sizeof *h), *ha = malloc(n * sizeof *ha);
+    rs_options o;
+    rs_options_default(&o);
+    o.kernel = RS_KERNEL_SCALAR;
+    rs_trace_closest(s, &rays, n, ref, &o);
+    /* permutation for the random-lane check */
+    size_t *perm = malloc(n * sizeof *perm);
+    for (size_t i = 0; i < n; i++) perm[i] = i;
+    uint64_t x = 88172645463325252ull;
+    for (size_t i = n; i > 1; i--) {
+        x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+        size_t j = (size_t)(x % i), t = perm[i - 1];
+        perm[i - 1] = perm[j];
+        perm[j] = t;
+    }
+    ray_buffer pb;
+    ray_buffer_alloc(&pb, n);
+    for (size_t i = 0; i < n; i++)
+        ray_buffer_set(&pb, i, (float[]){ rb->org_x[perm[i]], rb->org_y[perm[i]], rb->org_z[perm[i]] },
+                       (float[]){ rb->dir_x[perm[i]], rb->dir_y[perm[i]], rb->dir_z[perm[i]] }, rb->tnear[perm[i]], rb->tfar[perm[i]]);
+    rs_rays prays = ray_buffer_view(&pb);
+    rs_hit *hp = malloc(n * sizeof *hp), *hq = malloc(n * sizeof *hq);
+    for (int k = 0; k < 2; k++)
+        for (int wi = 0; wi < 3; wi++) {
+            rs_options_default(&o);
+            o.kernel = kinds[k];
+            o.width = widths[wi];
+            o.threads = 2;
+            o.stream_size = 16384;
+            rs_stats st;
+            memset(&st, 0, sizeof st);
+            rs_trace_closest(s, &rays, n, h, &o);
+            verdict v = compare(ref, h, er, n);
+            ok(v.bad == 0, "%s %s %s W=%u: records equal the scalar reference's (%zu differ; %zu ties, %zu ambiguous edge rays)",
+               scene, kind, kind_names[k], widths[wi], v.bad, v.ties, v.ambiguous_diff);
+            o.stats = &st;
+            rs_trace_closest(s, &rays, n, hq, &o);
+            ok(memcmp(h, hq, n * sizeof *h) == 0 && st.rays == n, "%s %s %s W=%u: the counting variant gives the same records",
+               scene, kind, kind_names[k], widths[wi]);
+            o.stats = NULL;
+            rs_trace_any(s, &rays, n, ha, &o);
+            ok(hitmiss_diff(ref, ha, n) == 0, "%s %s %s W=%u: any-hit agrees with closest-hit on hit/miss", scene, kind,
+               kind_names[k], widths[wi]);
+            rs_trace_closest(s, &prays, n, hp, &o);
+            for (size_t i = 0; i < n; i++) hq[perm[i]] = hp[i];
+            v = compare(ref, hq, er, n);
+            ok(v.bad == 0, "%s %s %s W=%u: every ray gives the same record at a random position (%zu differ)", scene, kind,
+               kind_names[k], widths[wi], v.bad);
+        }
+    free(perm);
+    free(hp);
+    free(hq);
+    ray_buffer_free(&pb);
+    free(ref);
+    free(h);
+    free(ha);
+}
+
+/* Streams of awkward lengths: each length is one stream (stream_size = length). */
+static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer *rb)
+{
+    rs_rays rays = ray_buffer_view(rb);
+    size_t nmax = rb->count < 65536 ? rb->count : 65536;
+    rs_hit *ref = malloc(nmax * sizeof *ref), *h = malloc(nmax * sizeof *h);
+    rs_options o;
+    rs_options_default(&o);
+    o.kernel = RS_KERNEL_SCALAR;
+    rs_trace_closest(s, &rays, nmax, ref, &o);
+    for (int wi = 0; wi < 3; wi++) {
+        unsigned w = widths[wi];
+        size_t lens[5] = { 1, w - 1, w + 1, 1000, 65536 };
+        size_t bad = 0, ran = 0;
+        for (int li = 0; li < 5; li++) {
+            size_t n = lens[li] < nmax ? lens[li] : nmax;
+            for (int k = 0; k < 2; k++) {
+                rs_options_default(&o);
+                o.kernel = kinds[k];
+                o.width = w;
+                o.stream_size = n;
+                rs_trace_closest(s, &rays, n, h, &o);
+                for (size_t i = 0; i < n; i++)
+                    bad += (h[i].prim == RS_INVALID) != (ref[i].prim == RS_INVALID) ||
+                           (h[i].prim == ref[i].prim && memcmp(&h[i], &ref[i], sizeof *h) != 0);
+                ran++;
+            }
+        }
+        ok(bad == 0, "%s W=%u: streams and packets of 1, W-1, W+1, 1000, 65536 rays match the reference (%zu runs, %zu differ)",
+           scene, w, ran, bad);
+    }
+    free(ref);
+    free(h);
+}
+
+static void check_scene(const char *arg, size_t nrandom, int res)
+{
+    scene_data sd;
+    rs_scene *s;
+    if (tu_load(arg, &sd, &s) != 0) return;
+    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    exact_ref *ref = exact_ref_create(&m);
+    ray_buffer rb;
+    raygen_random(s, nrandom, 21, &rb);
+    poison(&rb);
+    exact_result *er = malloc(rb.count * sizeof *er);
+    rs_rays rr = ray_buffer_view(&rb);
+    exact_ref_classify(ref, &rr, rb.count, er);
+    check_set(arg, "random", s, er, &rb);
+    check_lengths(arg, s, &rb);
+    free(er);
+    ray_buffer_free(&rb);
+    if (sd.has_camera) {
+        ray_buffer cr, dr;
+        raygen_camera(&sd.cam, res, res, 1, 4, &cr);
+        raygen_diffuse(s, &sd, &cr, 6, &dr, NULL);
+        er = malloc((dr.count ? dr.count : 1) * sizeof *er);
+        rr = ray_buffer_view(&dr);
+        exact_ref_classify(ref, &rr, dr.count, er);
+        check_set(arg, "diffuse", s, er, &dr);
+        free(er);
+        er = malloc(cr.count * sizeof *er);
+        rr = ray_buffer_view(&cr);
+        exact_ref_classify(ref, &rr, cr.count, er);
+        check_set(arg, "camera", s, er, &cr);
+        free(er);
+        ray_buffer_free(&cr);
+        ray_buffer_free(&dr);
+    }
+    exact_ref_destroy(ref);
+    rs_scene_destroy(s);
+    scene_data_free(&sd);
+}
+
+int main(void)
+{
+    int fast = tu_fast();
+    size_t n = fast ? 8000 : 100000;
+    int res = fast ? 48 : 160;
+    check_scene("proc:room", n, res);
+    check_scene("proc:forest:30000", n, res);
+    check_scene("proc:soup:5000", n, res);
+    check_scene("cornellbox-glossy", n, res);
+    if (!fast) {
+        check_scene("conference", n, res);
+        check_scene("sibenik", n, res);
+        check_scene("dragon", n, res);
+    }
+    return tap_done();
+}
