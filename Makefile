@@ -21,7 +21,7 @@ BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC -fopenmp $(SAN)
 KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
 DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
-LDLIBS   := -lembree3 -ltinygltf -lstdc++ -lm -fopenmp $(SAN)
+LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 
 LIB_SRC    := kernels/api.c kernels/scene.c kernels/bvh_build.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols

@@ -38,5 +38,6 @@ int cmd_info(int argc, char **argv);
 int cmd_rays(int argc, char **argv);
 int cmd_scenes(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
+int cmd_render(int argc, char **argv);
 
 #endif /* RS_CLI_H */

@@ -13,6 +13,7 @@ static void usage(void)
            "usage: raysift COMMAND [options]   (raysift COMMAND --help for each)\n"
            "\n"
            "  trace    trace an RSRAYS01 rays file into an RSHITS01 hits file\n"
+           "  render   render an image: tiles as ray streams, one diffuse bounce per hit\n"
            "  rays     generate random, camera or diffuse-bounce rays\n"
            "  info     scene statistics: triangles, bounds, BVH, memory, build time\n"
            "  scenes   list the scene manifests and procedural scenes\n"
@@ -34,6 +35,7 @@ int main(int argc, char **argv)
     if (!strcmp(c, "info")) return cmd_info(argc - 1, argv + 1);
     if (!strcmp(c, "scenes")) return cmd_scenes(argc - 1, argv + 1);
     if (!strcmp(c, "compare")) return cmd_compare(argc - 1, argv + 1);
+    if (!strcmp(c, "render")) return cmd_render(argc - 1, argv + 1);
     if (!strcmp(c, "version") || !strcmp(c, "--version")) {
         printf("raysift %s (%s)\n", RAYSIFT_VERSION, embree_ref_version());
         return 0;

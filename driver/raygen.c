@@ -1,6 +1,7 @@
 /* Ray generation (see raygen.h). */
 #include "raygen.h"
 #include "sampling.h"
+#include "shade.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -86,46 +87,33 @@ int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buf
 int raygen_diffuse(const rs_scene *scene, const scene_data *sd, const ray_buffer *cam,
                    uint64_t seed, ray_buffer *out, uint32_t **prim_out)
 {
-    rs_hit *hits = malloc((cam->count ? cam->count : 1) * sizeof *hits);
-    if (!hits) return -1;
-    rs_rays rr = ray_buffer_view(cam);
-    rs_options opt;
-    rs_options_default(&opt);
-    opt.threads = 2;
-    rs_trace_closest(scene, &rr, cam->count, hits, &opt);
-    size_t m = 0;
-    for (size_t i = 0; i < cam->count; i++) m += hits[i].prim != RS_INVALID;
-    uint32_t *prims = prim_out ? malloc((m ? m : 1) * sizeof *prims) : NULL;
-    if (ray_buffer_alloc(out, m) != 0 || (prim_out && !prims)) {
-        free(hits); free(prims); ray_buffer_free(out);
-        return -1;
-    }
-    size_t j = 0;
-    for (size_t i = 0; i < cam->count; i++) {
-        const rs_hit *h = &hits[i];
-        if (h->prim == RS_INVALID) continue;
-        const uint32_t *ix = sd->indices + 3 * (size_t)h->prim;
-        const float *a = sd->positions + 3 * (size_t)ix[0], *b = sd->positions + 3 * (size_t)ix[1];
-        const float *c = sd->positions + 3 * (size_t)ix[2];
-        float p[3], e1[3], e2[3], n[3];
-        for (int k = 0; k < 3; k++) {
-            p[k] = (float)((1.0 - (double)h->u - (double)h->v) * a[k] + (double)h->u * b[k] + (double)h->v * c[k]);
-            e1[k] = b[k] - a[k];
-            e2[k] = c[k] - a[k];
+    size_t n = cam->count, cap = n ? n : 1;
+    rs_hit *hits = malloc(cap * sizeof *hits);
+    sample_id *ids = malloc(cap * sizeof *ids);
+    uint32_t *src = malloc(cap * sizeof *src), *order = malloc(cap * sizeof *order);
+    int rc = -1;
+    if (hits && ids && src && order && ray_buffer_alloc(out, n) == 0) {
+        rs_rays rr = ray_buffer_view(cam);
+        rs_options opt;
+        rs_options_default(&opt);
+        opt.threads = 2;
+        rs_trace_closest(scene, &rr, n, hits, &opt);
+        for (size_t i = 0; i < n; i++) ids[i] = (sample_id){ (uint32_t)i, 0 };
+        /* the renderer's own bounce stage: same offset, same sampling */
+        shade_ctx sc = { sd, 8, seed, 1.0f, NULL };
+        size_t m = shade_spawn_bounces(&sc, cam, hits, ids, 0, out, src, order);
+        out->count = m;
+        rc = 0;
+        if (prim_out) {
+            *prim_out = malloc((m ? m : 1) * sizeof **prim_out);
+            if (!*prim_out) rc = -1;
+            else
+                for (size_t j = 0; j < m; j++) (*prim_out)[j] = hits[src[j]].prim;
         }
-        cross3(e1, e2, n);
-        normalize3(n);
-        float din[3] = { cam->dir_x[i], cam->dir_y[i], cam->dir_z[i] };
-        if (n[0] * din[0] + n[1] * din[1] + n[2] * din[2] > 0) { n[0] = -n[0]; n[1] = -n[1]; n[2] = -n[2]; }
-        float o[3], d[3], u[2];
-        offset_origin(p, n, o);
-        hash_uniform2(seed, i, 1, 7, u);
-        cosine_direction(n, u, d);
-        ray_buffer_set(out, j, o, d, 0.0f, INFINITY);
-        if (prims) prims[j] = h->prim;
-        j++;
     }
     free(hits);
-    if (prim_out) *prim_out = prims;
-    return 0;
+    free(ids);
+    free(src);
+    free(order);
+    return rc;
 }

@@ -19,10 +19,10 @@ void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int j
 /* w*h*spp camera rays, pixel-major in rows (pixel (x,y), samples consecutive). */
 int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buffer *out);
 
-/* The diffuse bounce of each camera ray that hits: traced with the library's closest-hit
-   kernel; the bounce starts at the hit point (from barycentrics), offset off the surface
-   along the geometric normal on the side of the incoming ray, direction cosine-weighted.
-   prim_out (optional, malloc'd) receives each bounce's source triangle. */
+/* The diffuse bounce of each camera ray that hits, made by the renderer's bounce stage
+   (shade.c: hit point from barycentrics, offset off the surface on the incoming side,
+   cosine-weighted direction), grouped by material. prim_out (optional, malloc'd)
+   receives each bounce's source triangle. */
 int raygen_diffuse(const rs_scene *scene, const scene_data *sd, const ray_buffer *camera_rays,
                    uint64_t seed, ray_buffer *out, uint32_t **prim_out);
 

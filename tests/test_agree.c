@@ -20,7 +20,7 @@
 
 static void report(const char *what, const exact_score *s)
 {
-    diag("%s: %zu clear hits, %zu clear misses, %zu ambiguous; wrong prim %zu, lost %zu, false hits %zu, t beyond bound %zu, self-hits %zu, max t err %.3f of bound",
+    diag("%s: %zu clear hits, %zu clear misses, %zu ambiguous; wrong prim %zu, lost %zu, false hits %zu, t beyond bound %zu, hits on a triangle at the start %zu, max t err %.3f of bound",
          what, s->clear_hit, s->clear_miss, s->ambiguous, s->wrong_prim, s->lost, s->false_hit,
          s->bad_t, s->start_hits, s->max_t_err_rel);
 }
