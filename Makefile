@@ -44,8 +44,9 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TEST_SUP   := $(filter-out $(TEST_SRC),$(wildcard tests/*.c))
 TEST_SUP_OBJ := $(TEST_SUP:tests/%.c=$(BUILD)/tests/%.o)
 
-BENCH_SRC  := bench/timing.c
-BENCH_BIN  := $(BUILD)/bench/rsbench-throughput
+BENCH_SRC  := bench/timing.c bench/scene_pick.c
+BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency \
+              $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling
 
 HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h bench/*.h)
 
@@ -62,7 +63,7 @@ help:
 	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
 
 deps:
-	@sh tools/deps.sh test
+	@sh tools/deps.sh
 
 define width_rules
 $(BUILD)/lib/%_w$(1).o: kernels/%.c $(HEADERS)
@@ -100,9 +101,9 @@ $(BUILD)/tests/test_%: tests/test_%.c $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libray
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
-$(BUILD)/bench/rsbench-%: bench/%.c $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
+$(BUILD)/bench/rsbench-%: bench/%.c $(BENCH_SRC) $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
 	@mkdir -p $(@D)
-	$(CC) $(DFLAGS) -Itests -Ikernels -Ibench -o $@ $< $(BENCH_SRC) $(BUILD)/tests/exact_ref.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+	$(CC) $(DFLAGS) -Itests -Ikernels -Ibench -o $@ $< $(BENCH_SRC) $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
 # The embedding example (only the public header and the library) and a C++ build of the header.
 $(BUILD)/tests/example_embed: examples/embed.c include/raysift.h $(BUILD)/libraysift.a
@@ -118,6 +119,7 @@ test: deps
 	@$(MAKE) --no-print-directory all
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-portable
+	@$(MAKE) --no-print-directory bench QUICK=1
 	@$(MAKE) --no-print-directory test-asan
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
@@ -136,8 +138,8 @@ test-asan:
 	RAYSIFT_FAST=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  RAYSIFT=$(abspath build-asan/raysift) prove --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
 
-bench: 
-	@sh tools/deps.sh bench
+bench:
+	@sh tools/deps.sh
 	@$(MAKE) --no-print-directory all
 	@sh bench/run.sh $(BUILD) $(if $(QUICK),quick,full)
 

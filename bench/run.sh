@@ -1,52 +1,192 @@
 #!/bin/sh
-# make bench: runs the benchmark programs and writes bench/results/REPORT.md (+ CSV).
+# make bench: runs the benchmark programs and writes bench/results/REPORT.md with its CSV
+# data and PNG plots (gnuplot) beside it, then prints a short summary.
 # usage: bench/run.sh BUILD_DIR quick|full
 set -eu
 BUILD=${1:-build}
 MODE=${2:-full}
 OUT=bench/results
+B="$BUILD/bench"
 mkdir -p "$OUT"
-if [ "$MODE" = quick ]; then RES=128; RUNS=3; SCENES="cornellbox-glossy proc:forest:50000"
-else RES=1024; RUNS=5; SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; fi
+rm -f "$OUT"/*.csv "$OUT"/*.txt "$OUT"/*.png "$OUT"/REPORT.md
+
+if [ "$MODE" = quick ]; then
+  EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48
+  SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
+  SCALE_N="10000 40000"; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
+else
+  EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128
+  SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
+  SCALE_N="10000 40000 160000 640000 2560000 4000000"; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
+fi
+T0=$(date +%s)
+stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
 
 assets=$("$BUILD/raysift" scenes | sed -n 's/^assets: //p')
-echo "raysift bench ($MODE): ${RES}x${RES} camera rays and their diffuse bounces, median of $RUNS runs"
-case "$assets" in *missing*) echo "raysift bench: real scenes absent ($assets): using the built-in procedural stand-ins";; esac
+case "$assets" in
+  *missing*) ABSENT=1; echo "raysift bench: real scenes absent ($assets): running on the built-in procedural stand-ins" ;;
+  *) ABSENT=0 ;;
+esac
 
+stamp "1/5 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
 # shellcheck disable=SC2086
-"$BUILD/bench/rsbench-throughput" "$OUT/throughput.csv" "$RES" "$RUNS" $SCENES | tee "$OUT/throughput.txt"
+"$B/rsbench-efficiency" "$OUT/efficiency.csv" "$EFF_RES" "$EFF_SPP" "$EFF_STRIDE" $SCENES > "$OUT/efficiency.txt"
+stamp "2/5 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
+# shellcheck disable=SC2086
+"$B/rsbench-throughput" "$OUT/throughput.csv" "$OUT/build.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
+stamp "3/5 speed against error"
+"$B/rsbench-error" "$OUT/error.csv" "$ERR_K" "$ERR_RAYS" 256 "$RUNS" conference > "$OUT/error.txt"
+stamp "4/5 scaling"
+# shellcheck disable=SC2086
+"$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" 256 "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
+stamp "5/5 pictures"
+for s in $SCENES; do
+  name=$(echo "$s" | tr ':' '_')
+  "$BUILD/raysift" render --scene "$s" --res "$PIC_RES" --spp "$PIC_SPP" --out "$OUT/render_$name.png" --quiet 2>/dev/null ||
+  { m=$(sed -n 's/^fallback //p' "scenes/$s.scene" 2>/dev/null); [ -n "$m" ] && "$BUILD/raysift" render --scene "$m" --res "$PIC_RES" --spp "$PIC_SPP" --out "$OUT/render_$name.png" --quiet; } || true
+done
+"$BUILD/raysift" render --scene "$LEN_SCENE" --res "$PIC_RES" --spp 1 --out "$OUT/render_tmp.png" --heatmap-out "$OUT/heatmap_$LEN_SCENE.png" --quiet 2>/dev/null || true
+rm -f "$OUT/render_tmp.png"
 
+# ---- plots (gnuplot, pngcairo) ----
+PLOT_NOTE=""
+if command -v gnuplot >/dev/null 2>&1; then
+  awk -F, 'NR > 1 { gsub(/"/, "", $1); print $12, $11, "\"" $1 "\"" }' "$OUT/error.csv" > "$OUT/error.dat"
+  gnuplot <<EOF
+set terminal pngcairo size 900,560 font "sans,11"
+set datafile separator whitespace
+set output "$OUT/speed_vs_error.png"
+set title "Speed against error: diffuse rays (conference or stand-in), 2 threads"
+set xlabel "holes per million rays through vertices and edges of a closed sphere (0, 1e4, 1e5, 1e6 from the origin)"
+set ylabel "Mrays/s"
+set grid
+set key off
+set xrange [-1:*]
+plot "$OUT/error.dat" using 2:1 with points pt 7 ps 1.6, "" using 2:1:3 with labels offset 0,1 font "sans,9"
+set datafile separator ","
+set output "$OUT/scaling_triangles.png"
+set title "Time per diffuse ray against scene size (procedural forest), 2 threads"
+set xlabel "triangles"; set ylabel "ns per ray"; set logscale x; set key top left; unset xrange
+plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16", \
+     "" every ::1 using 1:3 with linespoints lw 2 title "Embree best call"
+set output "$OUT/scaling_length.png"
+set title "Time per diffuse ray against stream length (raysift stream W=16, 2 threads)"
+set xlabel "rays per stream"; set ylabel "ns per ray"; set logscale x 4
+plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16"
+EOF
+  # threads: diffuse closest, raysift stream16 and Embree's best, 1 vs 2 threads
+  awk -F, 'NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1);
+      if ($4 == "raysift-stream16") r[$1 "," $5] = $7; if ($4 ~ /^embree/ && $7 > e[$1 "," $5]) e[$1 "," $5] = $7;
+      sc[$1] = 1 }
+      END { i = 0; for (s in sc) { printf "%d \"%s\" %s %s %s %s\n", i++, s, r[s ",1"], r[s ",2"], e[s ",1"], e[s ",2"] } }' \
+      "$OUT/throughput.csv" > "$OUT/threads.dat"
+  gnuplot <<EOF
+set terminal pngcairo size 900,520 font "sans,11"
+set output "$OUT/scaling_threads.png"
+set title "Diffuse rays, closest hit: 1 and 2 threads"
+set ylabel "Mrays/s"; set style data histograms; set style histogram clustered gap 1; set style fill solid 0.8
+set xtics rotate by -20; set grid y; set key top right
+plot "$OUT/threads.dat" using 3:xtic(2) title "raysift stream16, 1 thread", "" using 4 title "raysift stream16, 2 threads", \
+     "" using 5 title "Embree best, 1 thread", "" using 6 title "Embree best, 2 threads"
+EOF
+else
+  PLOT_NOTE="(gnuplot not found: no plots)"
+fi
+
+# ---- the report ----
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
-isa=$(grep -o -w -E 'avx512f|avx2|sse4_2' /proc/cpuinfo | sort -u | tr '\n' ' ')
+isa=$(grep -o -w -E 'avx512f|avx512vl|avx2|avx|sse4_2' /proc/cpuinfo | sort -u | tr '\n' ' ')
+R="$OUT/REPORT.md"
 {
-  echo "# raysift benchmark report"
-  echo
-  echo "Written by \`make bench$( [ "$MODE" = quick ] && echo ' QUICK=1')\` on $(date -u '+%Y-%m-%d %H:%M UTC'). Every number below comes from this run."
-  echo
-  echo "- machine: $cpu, $(nproc) cores; ISA flags: $isa"
-  echo "- compiler: $(gcc --version | head -n 1); kernel flags: -O3 -march=${ARCH:-native} -ffp-contract=off"
-  echo "- $("$BUILD/raysift" version)"
-  echo "- rays: ${RES}x${RES} pinhole camera rays (1 spp) and one cosine-weighted diffuse bounce per hit; medians of $RUNS timed runs after a warm-up; min..max beside"
-  echo "- check: after timing, every clear hit / clear miss compared with the double-precision reference (tests/exact_ref.c); any-hit checks hit/miss only"
-  echo
-  echo "## Throughput (Mrays/s)"
-  echo
-  echo "| scene | rays | query | backend | threads | Mrays/s | min..max | check |"
-  echo "|---|---|---|---|---|---|---|---|"
-  tail -n +2 "$OUT/throughput.csv" | awk -F, '{
-      gsub(/"/, "", $1);
-      verdict = ($10 == 0 && $11 == 0 && $12 == 0) ? "ok" : "MISMATCH";
-      printf "| %s | %s | %s | %s | %s | %.2f | %.2f..%.2f | %s |\n", $1, $2, $3, $4, $5, $7, $8, $9, verdict }'
-  echo
-  echo "## Best raysift kernel against Embree's best call (2 threads)"
-  echo
-  echo "| scene | rays | query | raysift best | Embree best | ratio |"
-  echo "|---|---|---|---|---|---|"
-  tail -n +2 "$OUT/throughput.csv" | awk -F, '$5 == 2 { gsub(/"/, "", $1); k = $1 "|" $2 "|" $3;
-      if ($4 ~ /^raysift/) { if ($7 > rs[k]) rs[k] = $7 } else { if ($7 > em[k]) { em[k] = $7; en[k] = $4 } }
-      if (!(k in order)) { order[k] = ++n; keys[n] = k } }
-      END { for (i = 1; i <= n; i++) { k = keys[i]; split(k, p, "|");
-        printf "| %s | %s | %s | %.2f | %.2f (%s) | %.2f |\n", p[1], p[2], p[3], rs[k], em[k], en[k], rs[k] / em[k] } }'
-} > "$OUT/REPORT.md"
-echo "raysift bench: wrote $OUT/REPORT.md"
-grep -A 20 "^## Best raysift" "$OUT/REPORT.md" | tail -n +3
+echo "# raysift benchmark report"
+echo
+echo "Written by \`make bench$( [ "$MODE" = quick ] && echo ' QUICK=1')\` on $(date -u '+%Y-%m-%d %H:%M UTC') in $(( $(date +%s) - T0 )) s. Every number below comes from this run; nothing is pasted by hand. $PLOT_NOTE"
+echo
+echo "- machine: $cpu, $(nproc) cores; ISA: $isa"
+echo "- compiler: $(${CC:-gcc} --version | head -n 1); kernels: \`-O3 -march=${ARCH:-native} -ffp-contract=off\`"
+echo "- $("$BUILD/raysift" version)"
+if [ "$ABSENT" = 1 ]; then echo "- **real scenes absent**: every scene below is a procedural stand-in (named in each row)"; fi
+echo "- scenes: cornellbox-glossy stands in for the paper's erw6, conference is the McGuire revision of Grynberg & Ward's room (331,179 triangles, with its invisible miniature), the outdoor forest is procedural (the paper's fairy forest could not be obtained), plus sibenik and dragon (see ../shared/scenes/README.md)."
+echo
+echo "## 1. SIMD efficiency of the diffuse bounce rays (the paper's Table 1)"
+echo
+echo "Traversal / intersection efficiency in percent, bounce rays only (primary rays excluded), ${EFF_RES}x${EFF_RES}, $EFF_SPP spp, one diffuse bounce per primary hit; $( [ "$EFF_STRIDE" -gt 1 ] && echo "every ${EFF_STRIDE}nd 64x64 region of the image rendered (the same pixels for every configuration); ")definitions in docs/performance.md. Paper: Wald et al. 2007, Table 1 (erw6 / conference / fairy forest). Our packets use independent random numbers per pixel; the paper's bounce packets were far more coherent, which its packet figures reflect."
+echo
+awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
+    if (!($1 in sseen)) { sseen[$1] = 1; sorder[++m] = $1 }
+    v[k, $1] = sprintf("%.0f/%.0f", $8, $9) }
+  END {
+    paper["packet 2x2 W=4"] = "92/85, 89/72, 71/53"; paper["stream 32x32 W=4"] = "99/99, 98/92, 95/84"; paper["stream 64x64 W=4"] = "99/99, 99/95, 97/90"
+    paper["packet 4x4 W=16"] = "86/70, 69/42, 40/21"; paper["stream 32x32 W=16"] = "99/96, 91/70, 79/49"; paper["stream 64x64 W=16"] = "99/98, 95/80, 88/63"
+    printf "| configuration |"; for (j = 1; j <= m; j++) printf " %s |", sorder[j]; printf " paper (erw6, conf, fairy) |\n"
+    printf "|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "---|\n"
+    for (i = 1; i <= n; i++) { k = order[i]; printf "| %s |", k; for (j = 1; j <= m; j++) printf " %s |", v[k, sorder[j]];
+      printf " %s |\n", (k in paper) ? paper[k] : "" } }' "$OUT/efficiency.csv"
+echo
+echo "## 2. Throughput against Embree"
+echo
+echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream kernel runs 65,536-ray streams. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
+echo
+echo "### Best raysift kernel against Embree's best call (2 threads)"
+echo
+echo "| scene | rays | query | raysift best | Mrays/s | Embree best | Mrays/s | ratio |"
+echo "|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 && $5 == 2 { gsub(/"/, "", $1); k = $1 "|" $2 "|" $3;
+    if (!(k in seen)) { seen[k] = 1; order[++n] = k }
+    if ($4 ~ /^raysift/) { if ($7 > rs[k]) { rs[k] = $7; rn[k] = $4 } } else if ($7 > em[k]) { em[k] = $7; en[k] = $4 } }
+  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|");
+    printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k], (em[k] > 0 ? rs[k] / em[k] : 0) } }' "$OUT/throughput.csv"
+echo
+echo "### Every configuration"
+echo
+echo "| scene | rays | query | backend | threads | Mrays/s | min..max | check |"
+echo "|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); verdict = ($10 == 0 && $11 == 0 && $12 == 0) ? "ok" : "MISMATCH";
+    printf "| %s | %s | %s | %s | %s | %.2f | %.2f..%.2f | %s |\n", $1, $2, $3, $4, $5, $7, $8, $9, verdict }' "$OUT/throughput.csv"
+echo
+echo "## 3. Speed against error"
+echo
+echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays, 2 threads, raysift's stream kernel at W = 16."
+echo
+echo "| variant | holes/M at 0 | 1e4 | 1e5 | 1e6 | grid cube holes/M | wrong prim /M | t error p50 | p99 | max | Mrays/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f |\n", $1, $2, $3, $4, $5, $7, $8, $9, $10, $11, $12 }' "$OUT/error.csv"
+echo
+[ -f "$OUT/speed_vs_error.png" ] && echo "![speed against error](speed_vs_error.png)" && echo
+echo "## 4. Work and cost"
+echo
+echo "Work per diffuse bounce ray (box tests, triangle tests, node visits: active lanes only, docs/performance.md) beside the efficiency, so that efficiency is not bought with extra work; \"single ray\" is the scalar kernel on the same rays."
+echo
+echo "| scene | configuration | box tests/ray | triangle tests/ray | node visits/ray | traversal % | intersection % |"
+echo "|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s W=%s | %.1f | %.2f | %.1f | %.1f | %.1f |\n", $1, $3, $5, $10, $11, $12, $8, $9 }' "$OUT/efficiency.csv"
+echo
+echo "BVH build (2 threads) and memory (triangles + BVH, bytes per kept triangle), raysift against Embree (high-quality build):"
+echo
+echo "| scene | triangles | raysift build s | raysift bytes/tri | Embree build s | Embree bytes/tri |"
+echo "|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %.3f | %.1f | %.3f | %.1f |\n", $1, $2, $3, $4, $5, $6 }' "$OUT/build.csv"
+echo
+echo "## 5. Scaling"
+echo
+echo "| forest triangles | raysift stream W=16 ns/ray | Embree best ns/ray | Embree call |"
+echo "|---|---|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %.1f | %.1f | %s |\n", $1, $2, $3, $4 }' "$OUT/scaling_triangles.csv"
+echo
+echo "| stream length | raysift stream W=16 ns/ray |"
+echo "|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %.1f |\n", $1, $2 }' "$OUT/scaling_length.csv"
+echo
+for p in scaling_triangles scaling_length scaling_threads; do [ -f "$OUT/$p.png" ] && echo "![$p]($p.png)"; done
+echo
+echo "## 6. Pictures"
+echo
+echo "\`raysift render --res $PIC_RES --spp $PIC_SPP\` of each scene, and the traversal-cost heatmap (box tests of each pixel's single-ray traversal, blue few, red many):"
+echo
+for f in "$OUT"/render_*.png "$OUT"/heatmap_*.png; do [ -f "$f" ] && echo "![$(basename "$f" .png)]($(basename "$f"))"; done
+echo
+} > "$R"
+
+stamp "wrote $R"
+echo
+sed -n '/^### Best raysift/,/^### Every/p' "$R" | sed '$d'

@@ -1,9 +1,13 @@
-/* rsbench-throughput: Mrays/s of each raysift kernel and of Embree's calls on the same
- * rays, in the same process, for primary and diffuse-bounce rays, closest and any hit,
- * 1 and 2 threads; medians of repeated runs after a warm-up; every result validated
- * against the double-precision reference after timing. Writes a CSV and prints a table.
+/* rsbench-throughput: Mrays/s of each raysift kernel (scalar; stream and packet at
+ * W = 4, 8, 16) and of Embree's calls (rtcIntersect1, 4/8/16 incoherent, 16 coherent, 1M)
+ * on the same rays, in the same process, for primary and diffuse-bounce rays, closest and
+ * any hit, 1 and 2 threads; medians of repeated runs after a warm-up; every result
+ * validated against the double-precision reference after timing. Primary rays are laid out
+ * in 64x64-pixel tiles of 4x4 blocks whose halves and quarters are the 4x2 and 2x2 blocks,
+ * so consecutive rays form the paper's packets at every width; the bounce rays keep that
+ * order (grouped by material). Also: BVH build time and memory of both libraries.
  *
- * usage: rsbench-throughput OUT.csv RES RUNS SCENE...
+ * usage: rsbench-throughput OUT.csv BUILD.csv RES RUNS SCENE...
  */
 #include <math.h>
 #include <stdio.h>
@@ -13,8 +17,28 @@
 #include "embree_ref.h"
 #include "exact_ref.h"
 #include "raygen.h"
-#include "scene_paths.h"
+#include "scene_pick.h"
 #include "timing.h"
+
+/* Pinhole rays of a res x res image in tile / 4x4-block / 2x2-Z order (see above). */
+static int tiled_camera_rays(const camera *cam, int res, ray_buffer *rb)
+{
+    if (ray_buffer_alloc(rb, (size_t)res * (size_t)res) != 0) return -1;
+    size_t n = 0;
+    for (int ty = 0; ty < res; ty += 64)
+        for (int tx = 0; tx < res; tx += 64)
+            for (int by = ty; by < ty + 64; by += 4)
+                for (int bx = tx; bx < tx + 64; bx += 4)
+                    for (int j = 0; j < 16; j++) {
+                        int x = bx + (j & 1) + ((j >> 2) & 1) * 2, y = by + ((j >> 1) & 1) + ((j >> 3) & 1) * 2;
+                        if (x >= res || y >= res) continue;
+                        float o[3], d[3];
+                        raygen_camera_ray(cam, res, res, x, y, 0, 0, 0, o, d);
+                        ray_buffer_set(rb, n++, o, d, 0.0f, INFINITY);
+                    }
+    rb->count = n;
+    return 0;
+}
 
 typedef struct job {
     const rs_scene *s;
@@ -34,42 +58,34 @@ static void run_job(void *p)
     else rs_trace_closest(j->s, j->rays, j->n, j->hits, &j->opt);
 }
 
-/* Loads a manifest scene, or its procedural fallback when the asset is absent. */
-static int load(const char *name, scene_data *sd, char *used, size_t ulen)
-{
-    char err[1024];
-    snprintf(used, ulen, "%s", name);
-    if (scene_load(name, sd, 1, err, sizeof err) == 0) return 0;
-    manifest m;
-    if (manifest_read(name, &m, err, sizeof err) == 0 && m.fallback[0]) {
-        fprintf(stderr, "rsbench: %s absent, using its stand-in %s\n", name, m.fallback);
-        snprintf(used, ulen, "%s (stand-in: %s)", name, m.fallback);
-        if (scene_load(m.fallback, sd, 1, err, sizeof err) == 0) return 0;
-    }
-    fprintf(stderr, "rsbench: %s\n", err);
-    return -1;
-}
-
 int main(int argc, char **argv)
 {
-    if (argc < 5) { fprintf(stderr, "usage: %s OUT.csv RES RUNS SCENE...\n", argv[0]); return 2; }
-    FILE *csv = fopen(argv[1], "w");
-    if (!csv) { perror(argv[1]); return 2; }
-    int res = atoi(argv[2]), runs = atoi(argv[3]);
+    if (argc < 6) { fprintf(stderr, "usage: %s OUT.csv BUILD.csv RES RUNS SCENE...\n", argv[0]); return 2; }
+    FILE *csv = fopen(argv[1], "w"), *bcsv = fopen(argv[2], "w");
+    if (!csv || !bcsv) { perror(argv[1]); return 2; }
+    int res = atoi(argv[3]), runs = atoi(argv[4]);
+    fprintf(bcsv, "scene,triangles,raysift_build_s,raysift_bytes_per_tri,embree_build_s,embree_bytes_per_tri\n");
     fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits\n");
     printf("%-28s %-8s %-7s %-16s %3s %10s %16s %s\n", "scene", "rays", "query", "backend", "thr", "Mrays/s", "min..max", "check");
-    for (int a = 4; a < argc; a++) {
+    for (int a = 5; a < argc; a++) {
         scene_data sd;
         char used[512];
-        if (load(argv[a], &sd, used, sizeof used) != 0) continue;
+        if (bench_load_scene(argv[a], &sd, used, sizeof used) != 0) continue;
         rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
         rs_scene *s = NULL;
         if (rs_scene_create(&m, NULL, &s) != RS_OK) continue;
         char err[256];
         embree_ref *e = embree_ref_create(&m, 0, 0, 2, err, sizeof err);
+        rs_scene_info info;
+        rs_scene_get_info(s, &info);
+        size_t kept = info.triangles - info.dropped_index - info.dropped_nonfinite - info.degenerate;
+        fprintf(bcsv, "\"%s\",%zu,%.4f,%.1f,%.4f,%.1f\n", used, sd.triangle_count, info.build_seconds,
+                kept ? (double)(info.scene_bytes + info.bvh_bytes) / (double)kept : 0.0, embree_ref_build_seconds(e),
+                kept ? (double)embree_ref_bytes(e) / (double)kept : 0.0);
+        fflush(bcsv);
         exact_ref *ref = exact_ref_create(&m);
         ray_buffer prim, diff;
-        raygen_camera(&sd.cam, res, res, 1, 1, &prim);
+        tiled_camera_rays(&sd.cam, res, &prim);
         raygen_diffuse(s, &sd, &prim, 2, &diff, NULL);
         const ray_buffer *sets[2] = { &prim, &diff };
         const char *set_names[2] = { "primary", "diffuse" };
@@ -81,20 +97,44 @@ int main(int argc, char **argv)
             rs_hit *hits = malloc((n ? n : 1) * sizeof *hits);
             for (int any = 0; any < 2; any++)
                 for (int threads = 1; threads <= 2; threads++) {
-                    /* backends: raysift scalar, then Embree's calls */
-                    const int calls[] = { -1, EMBREE_1, EMBREE_4, EMBREE_8, EMBREE_16, EMBREE_16C, EMBREE_1M };
+                    /* backends: raysift's kernels (negative codes), then Embree's calls */
+                    const int calls[] = { -1, -4, -8, -16, -104, -108, -116, EMBREE_1, EMBREE_4, EMBREE_8, EMBREE_16, EMBREE_16C, EMBREE_1M };
                     for (size_t c = 0; c < sizeof calls / sizeof *calls; c++) {
+                        /* one thread: the stream kernels and Embree's calls (the scaling
+                           plot); the slow baselines (scalar, packets) at 2 threads only */
+                        if (threads == 1 && (calls[c] == -1 || calls[c] < -100)) continue;
                         job j = { s, calls[c] < 0 ? NULL : e, &rays, n, hits, any, calls[c], threads, { 0 } };
                         rs_options_default(&j.opt);
                         j.opt.threads = (unsigned)threads;
-                        timing t = time_runs(run_job, &j, runs);
                         char backend[64];
-                        if (calls[c] < 0) snprintf(backend, sizeof backend, "raysift-scalar");
-                        else snprintf(backend, sizeof backend, "embree-%s", embree_call_name((embree_call)calls[c]));
+                        if (calls[c] == -1) {
+                            j.opt.kernel = RS_KERNEL_SCALAR;
+                            snprintf(backend, sizeof backend, "raysift-scalar");
+                        } else if (calls[c] < 0) {
+                            int code = -calls[c];
+                            j.opt.kernel = code > 100 ? RS_KERNEL_PACKET : RS_KERNEL_STREAM;
+                            j.opt.width = (unsigned)(code % 100);
+                            j.opt.stream_size = 65536;
+                            snprintf(backend, sizeof backend, "raysift-%s%u", code > 100 ? "packet" : "stream", j.opt.width);
+                        } else {
+                            snprintf(backend, sizeof backend, "embree-%s", embree_call_name((embree_call)calls[c]));
+                        }
+                        timing t = time_runs(run_job, &j, runs);
                         /* validation after timing: hit/miss always; prim only where the
                            backend reports it (closest hit) */
                         exact_score sc = exact_score_hits(er, hits, n);
                         size_t wrong = any ? 0 : sc.wrong_prim;
+                        if (any) {
+                            /* Embree's any-hit calls do not say which triangle they hit, so
+                               a hit on a triangle at the ray's start (exact_ref.h) cannot be
+                               told apart: those rays are left out of the any-hit check */
+                            sc.lost = sc.false_hit = 0;
+                            for (size_t i = 0; i < n; i++) {
+                                if (er[i].start_prim != RS_INVALID) continue;
+                                sc.lost += er[i].cls == CLEAR_HIT && hits[i].prim == RS_INVALID;
+                                sc.false_hit += er[i].cls == CLEAR_MISS && hits[i].prim != RS_INVALID;
+                            }
+                        }
                         const char *verdict = wrong == 0 && sc.lost == 0 && sc.false_hit == 0 ? "ok" : "MISMATCH";
                         printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s\n", used, set_names[r],
                                any ? "any" : "closest", backend, threads, n / t.median * 1e-6, n / t.max * 1e-6,
@@ -116,5 +156,6 @@ int main(int argc, char **argv)
         scene_data_free(&sd);
     }
     fclose(csv);
+    fclose(bcsv);
     return 0;
 }

@@ -18,6 +18,7 @@
 #include <xmmintrin.h>
 
 struct embree_ref {
+    long long bytes; /* Embree's allocations, from its memory monitor (first member: see below) */
     RTCDevice device;
     RTCScene scene;
     double build_seconds;
@@ -54,6 +55,14 @@ static double now_seconds(void)
 
 static int coord_ok(float x) { return isfinite(x) && fabsf(x) <= RS_MAX_COORD; }
 
+/* Embree reports every allocation and release here; the sum is what it holds. */
+static bool memory_monitor(void *user, ssize_t bytes, bool post)
+{
+    (void)post;
+    __atomic_add_fetch((long long *)user, (long long)bytes, __ATOMIC_RELAXED);
+    return true;
+}
+
 embree_ref *embree_ref_create(const rs_mesh *mesh, int robust, int record_any, unsigned threads,
                               char *err, size_t errlen)
 {
@@ -63,6 +72,7 @@ embree_ref *embree_ref_create(const rs_mesh *mesh, int robust, int record_any, u
     snprintf(cfg, sizeof cfg, "threads=%u", threads ? threads : 2);
     e->device = rtcNewDevice(cfg);
     if (!e->device) { snprintf(err, errlen, "rtcNewDevice failed"); free(e); return NULL; }
+    rtcSetDeviceMemoryMonitorFunction(e->device, memory_monitor, &e->bytes);
     e->scene = rtcNewScene(e->device);
     e->record_any = record_any;
     rtcSetSceneFlags(e->scene, (robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE) |
@@ -122,6 +132,8 @@ void embree_ref_destroy(embree_ref *e)
 }
 
 double embree_ref_build_seconds(const embree_ref *e) { return e->build_seconds; }
+
+size_t embree_ref_bytes(const embree_ref *e) { return e->bytes > 0 ? (size_t)e->bytes : 0; }
 
 /* raysift's validity rule and direction scaling (kernels/ray.h), in scalar C. */
 static int prepare(const rs_rays *r, size_t i, float o[3], float d[3], float *tn, float *tf,

@@ -29,8 +29,10 @@ int embree_call_parse(const char *s);
 embree_ref *embree_ref_create(const rs_mesh *mesh, int robust, int record_any, unsigned threads,
                               char *err, size_t errlen);
 void embree_ref_destroy(embree_ref *e);
-/* Wall time of rtcCommitScene and Embree's reported memory use, bytes (0 if unknown). */
+/* Wall time of rtcCommitScene. */
 double embree_ref_build_seconds(const embree_ref *e);
+/* Bytes Embree holds for the scene (geometry buffers and BVH), from its memory monitor. */
+size_t embree_ref_bytes(const embree_ref *e);
 /* The Embree version string and the ISA it reports. */
 const char *embree_ref_version(void);
 

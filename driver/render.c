@@ -163,6 +163,16 @@ static void progress(const render_cfg *c, size_t done, size_t total, uint64_t ra
     }
 }
 
+/* With tile_stride k > 1, only every k-th 64x64-pixel region (scan order) is rendered, so
+   32- and 64-pixel tiles cover the same pixels. */
+static int region_selected(const render_cfg *c, int tx, int ty)
+{
+    if (c->tile_stride <= 1) return 1;
+    int per = c->tile == 32 ? 2 : 1, nrx = (c->w + 63) / 64;
+    int region = (ty / per) * nrx + tx / per;
+    return region % c->tile_stride == 0;
+}
+
 int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const render_cfg *c,
            render_result *out, char *err, size_t errlen)
 {
@@ -204,7 +214,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
         }
 #pragma omp for schedule(dynamic, 1)
         for (long t = 0; t < (long)total; t++) {
-            if (!ok) continue;
+            if (!ok || !region_selected(c, (int)(t % ntx), (int)(t / ntx))) continue;
             render_tile(s, e, c, (int)(t % ntx), (int)(t / ntx), &w, out, &sc, c->stats ? &pst : NULL,
                         c->stats ? &bst : NULL);
             size_t d;

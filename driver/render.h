@@ -25,6 +25,7 @@ typedef struct render_cfg {
     int robust;
     int progress;               /* 0 quiet, 1 a line per stage, 2 a live bar (terminal) */
     int stats;                  /* count SIMD efficiency (primary and bounce separately) */
+    int tile_stride;            /* render only every k-th 64x64 region in scan order (0 or 1: all) */
 } render_cfg;
 
 typedef struct render_result {

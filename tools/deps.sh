@@ -1,11 +1,9 @@
 #!/bin/sh
 # Installs the Debian packages raysift needs, only those missing; silent when none are.
-# Usage: tools/deps.sh [test|bench]   (bench adds the plotting tool)
+# Build: gcc, Embree, OpenImageIO, GLM, tinygltf (its json/stb headers come with it);
+# tests: perl's prove; bench: gnuplot (plots; make test runs the quick bench too).
 set -eu
-pkgs="libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev pkg-config perl"
-case "${1:-test}" in
-  bench) pkgs="$pkgs gnuplot-nox" ;;
-esac
+pkgs="gcc g++ make libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev pkg-config perl gnuplot-nox"
 missing=""
 for p in $pkgs; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
