@@ -143,6 +143,8 @@ bench:
 	@$(MAKE) --no-print-directory all
 	@sh bench/run.sh $(BUILD) $(if $(QUICK),quick,full)
 
+include tests/fuzz/fuzz.mk
+
 install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/raysift/scenes
 	install -m 644 include/raysift.h $(DESTDIR)$(PREFIX)/include/
@@ -155,4 +157,4 @@ install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
 	  tools/raysift.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/raysift.pc
 
 clean:
-	rm -rf build build-asan build-portable
+	rm -rf build build-asan build-portable build-fuzz

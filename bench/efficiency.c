@@ -49,7 +49,8 @@ int main(int argc, char **argv)
             if (render(s, NULL, &sd, &rc, &r, err, sizeof err) != 0) { fprintf(stderr, "rsbench: %s\n", err); continue; }
             const rs_stats *b = &r.bounce, *p = &r.primary;
             fprintf(csv, "\"%s\",%zu,%s,%s,%u,%d,%llu,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.3f\n", used, sd.triangle_count,
-                    cfgs[c].name, cfgs[c].k == RK_SCALAR ? "scalar" : cfgs[c].k == RK_PACKET ? "packet" : "stream", cfgs[c].w,
+                    cfgs[c].name, cfgs[c].k == RK_SCALAR ? "scalar" : cfgs[c].k == RK_PACKET ? "packet" : "stream",
+                    cfgs[c].k == RK_SCALAR ? 1u : cfgs[c].w,
                     cfgs[c].tile, (unsigned long long)b->rays, pct(b->box_active, b->box_issued), pct(b->tri_active, b->tri_issued),
                     per(b->box_active, b->rays), per(b->tri_active, b->rays), per(b->nodes_active, b->rays),
                     pct(p->box_active, p->box_issued), pct(p->tri_active, p->tri_issued),

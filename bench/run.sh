@@ -38,7 +38,7 @@ stamp "3/5 speed against error"
 "$B/rsbench-error" "$OUT/error.csv" "$ERR_K" "$ERR_RAYS" 256 "$RUNS" conference > "$OUT/error.txt"
 stamp "4/5 scaling"
 # shellcheck disable=SC2086
-"$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" 256 "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
+"$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
 stamp "5/5 pictures"
 for s in $SCENES; do
   name=$(echo "$s" | tr ':' '_')
@@ -70,7 +70,7 @@ set xlabel "triangles"; set ylabel "ns per ray"; set logscale x; set key top lef
 plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16", \
      "" every ::1 using 1:3 with linespoints lw 2 title "Embree best call"
 set output "$OUT/scaling_length.png"
-set title "Time per diffuse ray against stream length (raysift stream W=16, 2 threads)"
+set title "Time per diffuse ray against stream length (raysift stream W=16, 1 thread)"
 set xlabel "rays per stream"; set ylabel "ns per ray"; set logscale x 4
 plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16"
 EOF
@@ -173,7 +173,7 @@ echo "| forest triangles | raysift stream W=16 ns/ray | Embree best ns/ray | Emb
 echo "|---|---|---|---|"
 awk -F, 'NR > 1 { printf "| %s | %.1f | %.1f | %s |\n", $1, $2, $3, $4 }' "$OUT/scaling_triangles.csv"
 echo
-echo "| stream length | raysift stream W=16 ns/ray |"
+echo "| stream length | raysift stream W=16 ns/ray (1 thread) |"
 echo "|---|---|"
 awk -F, 'NR > 1 { printf "| %s | %.1f |\n", $1, $2 }' "$OUT/scaling_length.csv"
 echo

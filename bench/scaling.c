@@ -1,6 +1,7 @@
-/* rsbench-scaling: time per ray against triangle count (procedural forests), against
- * stream length, for raysift's stream kernel (W = 16) and Embree's best incoherent call,
- * on diffuse bounce rays, 2 threads, medians of runs.
+/* rsbench-scaling: time per ray against triangle count (procedural forests; raysift's
+ * stream kernel W = 16 with 65,536-ray streams and Embree's best incoherent call, 2
+ * threads) and against stream length (raysift alone, 1 thread, so that long streams are
+ * not also fewer parallel tasks), on diffuse bounce rays, medians of runs.
  *
  * usage: rsbench-scaling TRIS.csv LENGTHS.csv RES RUNS LENGTH_SCENE N1 N2 ...
  */
@@ -20,6 +21,7 @@ typedef struct job {
     const rs_rays *r;
     size_t n, stream;
     rs_hit *h;
+    unsigned threads;
 } job;
 
 static void run(void *p)
@@ -30,7 +32,7 @@ static void run(void *p)
     rs_options_default(&o);
     o.kernel = RS_KERNEL_STREAM;
     o.width = 16;
-    o.threads = 2;
+    o.threads = j->threads;
     o.stream_size = j->stream;
     rs_trace_closest(j->s, j->r, j->n, j->h, &o);
 }
@@ -66,13 +68,13 @@ int main(int argc, char **argv)
         if (setup(spec, &sd, &s, &e, &dr, res, used) != 0) continue;
         rs_rays rr = ray_buffer_view(&dr);
         rs_hit *h = malloc((dr.count ? dr.count : 1) * sizeof *h);
-        job j = { s, NULL, EMBREE_1, &rr, dr.count, 65536, h };
+        job j = { s, NULL, EMBREE_1, &rr, dr.count, 65536, h, 2 };
         timing tr = time_runs(run, &j, runs);
         double best = 1e30;
         embree_call bc = EMBREE_1;
         const embree_call calls[3] = { EMBREE_1, EMBREE_16, EMBREE_1M };
         for (int c = 0; c < 3; c++) {
-            job je = { NULL, e, calls[c], &rr, dr.count, 0, h };
+            job je = { NULL, e, calls[c], &rr, dr.count, 0, h, 2 };
             timing te = time_runs(run, &je, runs);
             if (te.median < best) { best = te.median; bc = calls[c]; }
         }
@@ -88,7 +90,7 @@ int main(int argc, char **argv)
         scene_data_free(&sd);
     }
     fclose(tc);
-    fprintf(lc, "stream_length,raysift_ns_per_ray,scene\n");
+    fprintf(lc, "stream_length,raysift_ns_per_ray_1thread,scene\n");
     scene_data sd;
     rs_scene *s;
     embree_ref *e;
@@ -98,7 +100,7 @@ int main(int argc, char **argv)
         rs_rays rr = ray_buffer_view(&dr);
         rs_hit *h = malloc((dr.count ? dr.count : 1) * sizeof *h);
         for (size_t len = 256; len <= 262144; len *= 4) {
-            job j = { s, NULL, EMBREE_1, &rr, dr.count, len, h };
+            job j = { s, NULL, EMBREE_1, &rr, dr.count, len, h, 1 };
             timing t = time_runs(run, &j, runs);
             fprintf(lc, "%zu,%.2f,\"%s\"\n", len, t.median / (double)dr.count * 1e9, used);
             printf("%s: stream length %6zu: %.1f ns/ray\n", used, len, t.median / (double)dr.count * 1e9);

@@ -59,6 +59,16 @@ int cli_choice(const char *cmd, const char *opt, const char *s, const char *cons
     cli_fail(cmd, "%s expects one of %s, got '%s'", opt, list, s);
 }
 
+void cli_res(const char *cmd, const char *s, int *w, int *h)
+{
+    char buf[64];
+    snprintf(buf, sizeof buf, "%s", s);
+    char *x = strchr(buf, 'x');
+    if (x) *x = 0;
+    *w = (int)cli_uint(cmd, "--res", buf, 1, 16384);
+    *h = x ? (int)cli_uint(cmd, "--res", x + 1, 1, 16384) : *w;
+}
+
 void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3])
 {
     char buf[256];

@@ -20,6 +20,8 @@ unsigned long long cli_uint(const char *cmd, const char *opt, const char *s, uns
 double cli_double(const char *cmd, const char *opt, const char *s, double lo, double hi);
 /* Index of s in the NULL-terminated list, or a failure listing the choices. */
 int cli_choice(const char *cmd, const char *opt, const char *s, const char *const *choices);
+/* "W" or "WxH" (each 1..16384) into *w, *h (H defaults to W). */
+void cli_res(const char *cmd, const char *s, int *w, int *h);
 /* "x y z" or "x,y,z" into v. */
 void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3]);
 

@@ -27,16 +27,6 @@ static void usage(void)
            "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n");
 }
 
-static void parse_res(const char *s, int *w, int *h)
-{
-    char buf[64];
-    snprintf(buf, sizeof buf, "%s", s);
-    char *x = strchr(buf, 'x');
-    if (x) *x = 0;
-    *w = (int)cli_uint("rays", "--res", buf, 1, 16384);
-    *h = x ? (int)cli_uint("rays", "--res", x + 1, 1, 16384) : *w;
-}
-
 int cmd_rays(int argc, char **argv)
 {
     const char *scene = NULL, *out = NULL;
@@ -51,7 +41,7 @@ int cmd_rays(int argc, char **argv)
         else if (!strcmp(a, "--out")) out = cli_value("rays", argc, argv, &i);
         else if (!strcmp(a, "--kind")) kind = cli_choice("rays", a, cli_value("rays", argc, argv, &i), kinds);
         else if (!strcmp(a, "--count")) count = cli_uint("rays", a, cli_value("rays", argc, argv, &i), 1, 1000000000ull);
-        else if (!strcmp(a, "--res")) parse_res(cli_value("rays", argc, argv, &i), &w, &h);
+        else if (!strcmp(a, "--res")) cli_res("rays", cli_value("rays", argc, argv, &i), &w, &h);
         else if (!strcmp(a, "--spp")) spp = (int)cli_uint("rays", a, cli_value("rays", argc, argv, &i), 1, 1024);
         else if (!strcmp(a, "--seed")) seed = cli_uint("rays", a, cli_value("rays", argc, argv, &i), 0, ~0ull);
         else if (!strcmp(a, "--eye")) { cli_vec3("rays", a, cli_value("rays", argc, argv, &i), cam.eye); have[0] = cam_override = 1; }

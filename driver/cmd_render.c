@@ -44,16 +44,6 @@ static void usage(void)
            "Exit status: 0 on success, 2 on bad arguments, unreadable scenes or unwritable output.\n");
 }
 
-static void parse_res(const char *s, int *w, int *h)
-{
-    char buf[64];
-    snprintf(buf, sizeof buf, "%s", s);
-    char *x = strchr(buf, 'x');
-    if (x) *x = 0;
-    *w = (int)cli_uint("render", "--res", buf, 1, 16384);
-    *h = x ? (int)cli_uint("render", "--res", x + 1, 1, 16384) : *w;
-}
-
 static void check_out(const char *opt, const char *path)
 {
     if (!path) return;
@@ -98,7 +88,7 @@ int cmd_render(int argc, char **argv)
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else if (!strcmp(a, "--scene")) scene = cli_value("render", argc, argv, &i);
-        else if (!strcmp(a, "--res")) parse_res(cli_value("render", argc, argv, &i), &c.w, &c.h);
+        else if (!strcmp(a, "--res")) cli_res("render", cli_value("render", argc, argv, &i), &c.w, &c.h);
         else if (!strcmp(a, "--spp")) c.spp = (int)cli_uint("render", a, cli_value("render", argc, argv, &i), 1, 4096);
         else if (!strcmp(a, "--tile")) {
             const char *v = cli_value("render", argc, argv, &i);

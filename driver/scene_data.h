@@ -42,6 +42,11 @@ long scene_data_add_material(scene_data *s, float r, float g, float b);
    Returns 0, or -1 with a one-line reason in err. Warnings go to stderr unless quiet. */
 int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen);
 
+/* The same from bytes in memory (binary if they start with "glTF", else JSON; external
+   files are not read). */
+int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, int quiet, char *err,
+                           size_t errlen);
+
 /* Builds a procedural scene from a spec such as "room", "forest:200000", "soup:1000:7"
    (driver/scene_proc.c). Returns 0, or -1 with a reason in err. */
 int scene_make_procedural(const char *spec, scene_data *out, char *err, size_t errlen);

@@ -260,49 +260,76 @@ bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int,
 
 } // namespace
 
-extern "C" int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen)
+/* Loads through tinygltf with load(loader, model, err, warn), then flattens. */
+template <typename Load>
+static int load_with(const char *name, scene_data *out, int quiet, char *err, size_t errlen, Load load)
 {
     std::memset(out, 0, sizeof *out);
-    std::snprintf(out->source, sizeof out->source, "%s", path);
+    std::snprintf(out->source, sizeof out->source, "%s", name);
     try {
         tinygltf::TinyGLTF loader;
         loader.SetImageLoader(skip_image, nullptr);
         tinygltf::Model model;
         std::string e, w;
-        size_t len = std::strlen(path);
-        bool binary = len >= 4 && (std::strcmp(path + len - 4, ".glb") == 0 || std::strcmp(path + len - 4, ".GLB") == 0);
-        FILE *probe = std::fopen(path, "rb");
-        if (!probe) { std::snprintf(err, errlen, "%s: cannot open", path); return -1; }
-        unsigned char magic[4] = { 0, 0, 0, 0 };
-        size_t got = std::fread(magic, 1, 4, probe);
-        std::fclose(probe);
-        if (got == 4 && std::memcmp(magic, "glTF", 4) == 0) binary = true;
-        bool ok = binary ? loader.LoadBinaryFromFile(&model, &e, &w, path)
-                         : loader.LoadASCIIFromFile(&model, &e, &w, path);
-        if (!ok) {
+        if (!load(loader, model, e, w)) {
             for (char &c : e) if (c == '\n' || c == '\r') c = ' ';
             while (!e.empty() && e.back() == ' ') e.pop_back();
-            std::snprintf(err, errlen, "%s: not a readable glTF file: %s", path, e.empty() ? "parse error" : e.c_str());
+            std::snprintf(err, errlen, "%s: not a readable glTF file: %s", name, e.empty() ? "parse error" : e.c_str());
             return -1;
         }
         Importer im{ model, out, quiet, {}, {}, -1 };
         if (!im.run()) {
-            std::snprintf(err, errlen, "%s: %s", path, im.error.c_str());
+            std::snprintf(err, errlen, "%s: %s", name, im.error.c_str());
             scene_data_free(out);
             return -1;
         }
         if (out->material_count == 0 && scene_data_add_material(out, 0.8f, 0.8f, 0.8f) < 0) {
-            std::snprintf(err, errlen, "%s: out of memory", path);
+            std::snprintf(err, errlen, "%s: out of memory", name);
             scene_data_free(out);
             return -1;
         }
         return 0;
     } catch (const std::bad_alloc &) {
-        std::snprintf(err, errlen, "%s: out of memory while parsing", path);
+        std::snprintf(err, errlen, "%s: out of memory while parsing", name);
     } catch (const std::exception &x) {
-        std::snprintf(err, errlen, "%s: not a readable glTF file: %s", path, x.what());
+        std::snprintf(err, errlen, "%s: not a readable glTF file: %s", name, x.what());
     }
     scene_data_free(out);
-    std::snprintf(out->source, sizeof out->source, "%s", path);
+    std::snprintf(out->source, sizeof out->source, "%s", name);
     return -1;
+}
+
+extern "C" int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen)
+{
+    size_t len = std::strlen(path);
+    bool binary = len >= 4 && (std::strcmp(path + len - 4, ".glb") == 0 || std::strcmp(path + len - 4, ".GLB") == 0);
+    FILE *probe = std::fopen(path, "rb");
+    if (!probe) {
+        std::memset(out, 0, sizeof *out);
+        std::snprintf(err, errlen, "%s: cannot open", path);
+        return -1;
+    }
+    unsigned char magic[4] = { 0, 0, 0, 0 };
+    size_t got = std::fread(magic, 1, 4, probe);
+    std::fclose(probe);
+    if (got == 4 && std::memcmp(magic, "glTF", 4) == 0) binary = true;
+    return load_with(path, out, quiet, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
+        return binary ? l.LoadBinaryFromFile(&m, &e, &w, path) : l.LoadASCIIFromFile(&m, &e, &w, path);
+    });
+}
+
+extern "C" int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, int quiet, char *err,
+                                      size_t errlen)
+{
+    bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    if (size > 0xffffffffu) {
+        std::memset(out, 0, sizeof *out);
+        std::snprintf(err, errlen, "(memory): larger than 4 GiB");
+        return -1;
+    }
+    return load_with("(memory)", out, quiet, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
+        if (binary) return l.LoadBinaryFromMemory(&m, &e, &w, data, (unsigned int)size, "");
+        std::string text(reinterpret_cast<const char *>(data), size);
+        return l.LoadASCIIFromString(&m, &e, &w, text.c_str(), (unsigned int)text.size(), "");
+    });
 }

@@ -4,6 +4,8 @@
  * (bound - org) * inv_dir, three roundings, no FMA, no precomputed org*inv_dir; the far
  * distance is then enlarged by the factor 1 + 2*gamma_3 (gamma_n = n*u/(1-n*u), u = 2^-24),
  * which makes the test conservative: a ray that truly touches the box is never rejected.
+ * The factor is applied once, to the smallest far distance including the ray's own tfar
+ * (the same as applying it to each, since it is monotonic).
  *
  * Fast mode computes bound*inv_dir - org*inv_dir (what FMA-based traversals do); far from
  * the origin the subtraction cancels and the test can reject boxes the ray does hit.
@@ -30,9 +32,8 @@
 #define RS_FAR_DOWN 0.9999996f
 
 /* Accumulates one slab side: near distance tn and far distance tf of one axis. */
-static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax, int robust)
+static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax)
 {
-    if (robust) tf = tf * vsel(tf >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
     *tmin = vsel(tn > *tmin, tn, *tmin);
     *tmax = vsel(tf < *tmax, tf, *tmax);
 }
@@ -48,13 +49,17 @@ static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, cons
     vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
     vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
     if (robust) {
-        box_slab((lx - r->ox) * r->ix, (hx - r->ox) * r->ix, &tmin, &tmax, 1);
-        box_slab((ly - r->oy) * r->iy, (hy - r->oy) * r->iy, &tmin, &tmax, 1);
-        box_slab((lz - r->oz) * r->iz, (hz - r->oz) * r->iz, &tmin, &tmax, 1);
+        box_slab((lx - r->ox) * r->ix, (hx - r->ox) * r->ix, &tmin, &tmax);
+        box_slab((ly - r->oy) * r->iy, (hy - r->oy) * r->iy, &tmin, &tmax);
+        box_slab((lz - r->oz) * r->iz, (hz - r->oz) * r->iz, &tmin, &tmax);
+        /* Ize's factor on the smallest far distance, the ray's tfar included: a near
+           distance rounded up may exceed a tfar that equals the exact entry (a hit exactly
+           at tfar on the box's face); enlarging every far bound keeps the test conservative */
+        tmax = tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
     } else {
-        box_slab(lx * r->ix - r->oix, hx * r->ix - r->oix, &tmin, &tmax, 0);
-        box_slab(ly * r->iy - r->oiy, hy * r->iy - r->oiy, &tmin, &tmax, 0);
-        box_slab(lz * r->iz - r->oiz, hz * r->iz - r->oiz, &tmin, &tmax, 0);
+        box_slab(lx * r->ix - r->oix, hx * r->ix - r->oix, &tmin, &tmax);
+        box_slab(ly * r->iy - r->oiy, hy * r->iy - r->oiy, &tmin, &tmax);
+        box_slab(lz * r->iz - r->oiz, hz * r->iz - r->oiz, &tmin, &tmax);
     }
     *tentry = tmin;
     return tmin <= tmax;

@@ -19,19 +19,9 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
     (void)st;
-    vfloat a[8];
-    const float *src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
-    for (int k = 0; k < 8; k++) {
-        if (m == RS_W) a[k] = vload(src[k] + b);
-        else
-            {
-                a[k] = vsplat(0.0f);
-                for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
-            }
-    }
+    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     vray r;
-    const vint iota = viota();
-    vmask valid = ray_setup(&r, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & (iota < m);
+    vmask valid = ray_load_group(src, b, m, &r);
     vfloat tf = r.tfar, bt = vsplat(0.0f), bu = bt, bv = bt;
     vint bp = vspliti((int32_t)RS_INVALID);
     if (s->nodes && vany(valid)) {

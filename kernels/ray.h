@@ -93,4 +93,24 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
     return ok;
 }
 
+#if RS_W > 1
+/* Loads and sets up rays [b, b+m) of the caller's SoA arrays (m <= RS_W) into one group;
+   lanes >= m get a copy of ray b and are reported invalid. Returns the valid-lane mask. */
+static inline vmask ray_load_group(const float *const src[8], size_t b, int m, vray *out)
+{
+    vfloat a[8];
+    for (int k = 0; k < 8; k++) {
+        if (m == RS_W) {
+            a[k] = vload(src[k] + b);
+        } else {
+            a[k] = vsplat(0.0f);
+            for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
+        }
+    }
+    vint lane;
+    for (int i = 0; i < RS_W; i++) lane[i] = i;
+    return ray_setup(out, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & (lane < m);
+}
+#endif
+
 #endif /* RS_RAY_H */

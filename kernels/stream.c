@@ -70,35 +70,16 @@ static int pool_reserve(stream_ws *w, size_t top, size_t need)
     return 0;
 }
 
-/* Loads rays [b, b+m) of the caller's arrays (m <= W) into one vray; lanes >= m get a
-   harmless copy of lane 0 and are reported invalid. */
-static inline vmask load_rays(const rs_rays *r, size_t b, int m, vray *out)
-{
-    vfloat a[8];
-    const float *src[8] = { r->org_x, r->org_y, r->org_z, r->dir_x, r->dir_y, r->dir_z, r->tnear, r->tfar };
-    for (int k = 0; k < 8; k++) {
-        if (m == RS_W) {
-            a[k] = vload(src[k] + b);
-        } else {
-            {
-                a[k] = vsplat(0.0f);
-                for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
-            }
-        }
-    }
-    vmask lanes = viota() < m;
-    return ray_setup(out, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & lanes;
-}
-
 /* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
    indices are written to idx (in order). */
 static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
 {
     size_t k = 0;
+    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vray r;
-        vmask ok = load_rays(rays, b + i, m, &r);
+        vmask ok = ray_load_group(src, b + i, m, &r);
         vstore(w->ox + i, r.ox); vstore(w->oy + i, r.oy); vstore(w->oz + i, r.oz);
         vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
         vstore(w->ix + i, r.ix); vstore(w->iy + i, r.iy); vstore(w->iz + i, r.iz);

@@ -39,7 +39,9 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     stack[sp++] = (stack_entry){ 0, te };
     while (sp > 0) {
         stack_entry e = stack[--sp];
-        if (e.tentry > tfar) continue;
+        /* cull boxes entered beyond the closest hit; the entry distance may be rounded up
+           by the box test's own error, so compare with tfar enlarged as in box_test.h */
+        if (e.tentry > (robust ? tfar * (tfar >= 0.0f ? RS_FAR_UP : RS_FAR_DOWN) : tfar)) continue;
         const rs_node *n = &s->nodes[e.node];
         RS_COUNT(st, nodes_active, 1);
         if (n->count > 0) {

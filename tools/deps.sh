@@ -2,8 +2,11 @@
 # Installs the Debian packages raysift needs, only those missing; silent when none are.
 # Build: gcc, Embree, OpenImageIO, GLM, tinygltf (its json/stb headers come with it);
 # tests: perl's prove; bench: gnuplot (plots; make test runs the quick bench too).
+# Usage: tools/deps.sh (the argument, if any, is ignored: one list serves every target).
 set -eu
 pkgs="gcc g++ make libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev pkg-config perl gnuplot-nox"
+# fuzzing (make fuzz, part of make test): clang with its libFuzzer runtime
+pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
 for p in $pkgs; do
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then

@@ -1,0 +1,35 @@
+#!/bin/sh
+# Runs each libFuzzer target: replays its regression inputs, then fuzzes for SECONDS from
+# seeds made here (valid files of each kind). A crash leaves its input in
+# build-fuzz/crashes/TARGET/: add it to tests/fuzz/regress/TARGET/ with the fix.
+# usage: tests/fuzz/run.sh FUZZ_DIR SECONDS RAYSIFT TARGET...
+set -eu
+DIR=$1; SECS=$2; RS=$3; shift 3
+seeds=$(mktemp -d /tmp/raysift-fuzz-seeds.XXXXXX)
+trap 'rm -rf "$seeds"' EXIT
+mkdir -p "$seeds/fuzz_gltf" "$seeds/fuzz_rayfile" "$seeds/fuzz_kernels"
+# seeds: the small real scene if present (copied to the temporary corpus only), tiny rays files
+for f in ../shared/scenes/cornellbox-glossy/cornellbox-glossy.glb "${RAYSIFT_SCENES:-/nonexistent}/cornellbox-glossy/cornellbox-glossy.glb"; do
+  [ -f "$f" ] && cp "$f" "$seeds/fuzz_gltf/cornell.glb" && break
+done
+printf '{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],"accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],"bufferViews":[{"buffer":0,"byteLength":36}],"buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]}' > "$seeds/fuzz_gltf/tri.gltf"
+"$RS" rays --scene proc:soup:50 --kind random --count 20 --out "$seeds/fuzz_rayfile/r.rays"
+"$RS" rays --scene proc:soup:50 --kind random --count 40 --seed 3 --out "$seeds/fuzz_kernels/r.rays"
+tail -c +17 "$seeds/fuzz_kernels/r.rays" > "$seeds/fuzz_kernels/raw" && rm "$seeds/fuzz_kernels/r.rays"
+status=0
+for t in "$@"; do
+  mkdir -p "$DIR/crashes/$t" "$DIR/corpus/$t"
+  if [ -d "tests/fuzz/regress/$t" ] && [ -n "$(ls -A "tests/fuzz/regress/$t" 2>/dev/null)" ]; then
+    echo "fuzz: $t: replaying tests/fuzz/regress/$t"
+    "$DIR/$t" tests/fuzz/regress/"$t"/* > "$DIR/$t.replay.log" 2>&1 || { echo "fuzz: $t: a regression input fails (see $DIR/$t.replay.log)"; status=1; }
+  fi
+  echo "fuzz: $t: ${SECS} s"
+  if "$DIR/$t" -max_total_time="$SECS" -max_len=65536 -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+       -artifact_prefix="$DIR/crashes/$t/" "$DIR/corpus/$t" "$seeds/$t" > "$DIR/$t.log" 2>&1; then
+    echo "fuzz: $t: $(grep -E '^stat::number_of_executed_units' "$DIR/$t.log" | sed 's/.*: *//') inputs, no crash"
+  else
+    echo "fuzz: $t: FAILED, input saved in $DIR/crashes/$t/ (log: $DIR/$t.log)"; tail -n 30 "$DIR/$t.log"; status=1
+  fi
+done
+[ "$status" = 0 ] && echo "fuzz: all targets ran clean"
+exit "$status"

@@ -1,0 +1,354 @@
+/* Hard numerical cases, for every kernel (scalar, stream, packet) at every width:
+ *   - watertightness: closed meshes (a fine sphere; a grid cube with integer vertices) hit
+ *     at random points, exactly at shared edges and exactly at vertices, at the origin and
+ *     translated to 1e4, 1e5, 1e6: zero holes with the watertight test (Moller-Trumbore's
+ *     and Embree's hole counts on the same rays are reported);
+ *   - axis-aligned rays with +0 and -0 direction components through edges and vertices,
+ *     origins on box faces; tiny (1e-20) and huge (1e20) direction magnitudes;
+ *   - degenerate geometry: zero-area, collinear, needle and sliver triangles, duplicates,
+ *     rays in a triangle's plane: no false hits and no NaN in any output;
+ *   - segment bounds: hits exactly at tnear (excluded) and tfar (included); secondary rays
+ *     from hit points never re-hit their own triangle;
+ *   - closest-hit and any-hit agree on hit/miss on closed meshes for every ray;
+ *   - bad input: NaN/Inf rays cost no box test at all (counters), bad vertices (NaN, Inf,
+ *     near FLT_MAX) and indices are dropped and counted while the rest works. */
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "embree_ref.h"
+#include "exact_ref.h"
+#include "hardcases.h"
+#include "raygen.h"
+#include "sampling.h"
+#include "tap.h"
+#include "testutil.h"
+
+typedef struct kconf {
+    rs_kernel kernel;
+    unsigned width;
+    const char *name;
+} kconf;
+
+static const kconf kconfs[7] = {
+    { RS_KERNEL_SCALAR, 8, "scalar" },     { RS_KERNEL_STREAM, 4, "stream W=4" },
+    { RS_KERNEL_STREAM, 8, "stream W=8" }, { RS_KERNEL_STREAM, 16, "stream W=16" },
+    { RS_KERNEL_PACKET, 4, "packet W=4" }, { RS_KERNEL_PACKET, 8, "packet W=8" },
+    { RS_KERNEL_PACKET, 16, "packet W=16" },
+};
+
+static rs_scene *build(const scene_data *sd)
+{
+    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_scene *s = NULL;
+    rs_scene_create(&m, NULL, &s);
+    return s;
+}
+
+static size_t trace_misses(const rs_scene *s, const ray_buffer *rb, const kconf *k, rs_isect isect, int any, rs_hit *h)
+{
+    rs_rays r = ray_buffer_view(rb);
+    rs_options o;
+    rs_options_default(&o);
+    o.kernel = k->kernel;
+    o.width = k->width;
+    o.isect = isect;
+    o.threads = 2;
+    o.stream_size = 4096;
+    if (any) rs_trace_any(s, &r, rb->count, h, &o);
+    else rs_trace_closest(s, &r, rb->count, h, &o);
+    size_t m = 0;
+    for (size_t i = 0; i < rb->count; i++) m += h[i].prim == RS_INVALID;
+    return m;
+}
+
+/* Every kernel: zero holes with the watertight test; any-hit agrees; MT/Embree reported. */
+static void holes(const char *what, const scene_data *sd, const ray_buffer *rb)
+{
+    rs_scene *s = build(sd);
+    rs_hit *h = malloc(rb->count * sizeof *h);
+    size_t total = 0, anyd = 0;
+    for (int k = 0; k < 7; k++) {
+        size_t m = trace_misses(s, rb, &kconfs[k], RS_ISECT_WATERTIGHT, 0, h);
+        total += m;
+        if (m) diag("%s: %s watertight: %zu holes", what, kconfs[k].name, m);
+        anyd += trace_misses(s, rb, &kconfs[k], RS_ISECT_WATERTIGHT, 1, h) != m;
+    }
+    ok(total == 0, "%s: watertight test, every kernel and width: 0 holes in %zu rays", what, rb->count);
+    ok(anyd == 0, "%s: any-hit misses exactly as often as closest-hit (every kernel)", what);
+    size_t mt = trace_misses(s, rb, &kconfs[3], RS_ISECT_MOLLER_TRUMBORE, 0, h);
+    char err[256];
+    rs_mesh me = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    size_t emb[2] = { 0, 0 };
+    for (int robust = 0; robust < 2; robust++) {
+        embree_ref *e = embree_ref_create(&me, robust, 0, 2, err, sizeof err);
+        rs_rays r = ray_buffer_view(rb);
+        embree_ref_trace(e, &r, rb->count, h, 0, EMBREE_1, 2);
+        for (size_t i = 0; i < rb->count; i++) emb[robust] += h[i].prim == RS_INVALID;
+        embree_ref_destroy(e);
+    }
+    diag("%s: holes on the same rays: Moller-Trumbore %zu, Embree default %zu, Embree robust %zu", what, mt, emb[0], emb[1]);
+    free(h);
+    rs_scene_destroy(s);
+}
+
+static void watertight(int fast)
+{
+    const double offs[4] = { 0, 1e4, 1e5, 1e6 };
+    size_t n = fast ? 4000 : 40000;
+    for (int oi = 0; oi < 4; oi++) {
+        double c[3] = { offs[oi], -0.5 * offs[oi], 0.25 * offs[oi] }, radius = fmax(1.0, 1e-4 * offs[oi]);
+        scene_data sd;
+        hard_sphere(fast ? 48 : 160, c, radius, &sd);
+        solid_desc sol = { 0, { c[0], c[1], c[2] }, { radius, 0, 0 } };
+        ray_buffer rb;
+        char what[128];
+        hard_aim_rays(&sd, c, solid_inside, &sol, n, 17 + (uint64_t)oi, &rb);
+        snprintf(what, sizeof what, "sphere at %g, rays through its vertices and edge points", offs[oi]);
+        holes(what, &sd, &rb);
+        ray_buffer_free(&rb);
+        /* random points: origins outside, aimed at the centre region */
+        ray_buffer_alloc(&rb, n);
+        for (size_t i = 0; i < n; i++) {
+            float u[2], w[2];
+            hash_uniform2(5, i, 0, 0, u);
+            hash_uniform2(5, i, 1, 0, w);
+            double z = 1 - 2.0 * u[0], r = sqrt(fmax(0, 1 - z * z)), ph = 6.283185307179586 * u[1];
+            float o[3] = { (float)(c[0] + 3 * radius * r * cos(ph)), (float)(c[1] + 3 * radius * r * sin(ph)), (float)(c[2] + 3 * radius * z) };
+            float d[3] = { (float)(c[0] + 0.5 * radius * (w[0] - 0.5) - o[0]), (float)(c[1] + 0.5 * radius * (w[1] - 0.5) - o[1]),
+                           (float)(c[2] - o[2]) };
+            ray_buffer_set(&rb, i, o, d, 0.0f, INFINITY);
+        }
+        snprintf(what, sizeof what, "sphere at %g, rays at random points", offs[oi]);
+        holes(what, &sd, &rb);
+        ray_buffer_free(&rb);
+        scene_data_free(&sd);
+
+        double go[3] = { offs[oi], -0.5 * offs[oi], 0.25 * offs[oi] };
+        hard_grid_cube(16, go, &sd);
+        for (int aa = 0; aa < 2; aa++) {
+            hard_grid_rays(16, go, n, 29 + (uint64_t)oi, aa, &rb);
+            snprintf(what, sizeof what, "grid cube at %g, rays exactly through vertices and edges%s", offs[oi],
+                     aa ? ", axis-aligned with +-0 components (origins on box faces)" : "");
+            holes(what, &sd, &rb);
+            ray_buffer_free(&rb);
+        }
+        scene_data_free(&sd);
+    }
+}
+
+static int finite_hit(const rs_hit *h)
+{
+    return h->prim == RS_INVALID ? (h->t == INFINITY && h->u == 0 && h->v == 0)
+                                 : (isfinite(h->t) && isfinite(h->u) && isfinite(h->v));
+}
+
+static void degenerate(void)
+{
+    /* zero-area (point, collinear), needle, sliver, duplicate, and huge-but-valid triangles */
+    const float p[] = {
+        0, 0, 0, 0, 0, 0, 0, 0, 0,                 /* 0: a point */
+        0, 0, 1, 1, 1, 1, 2, 2, 1,                 /* 1: collinear */
+        0, 0, 2, 1, 0, 2, 0.5f, 1e-7f, 2,          /* 2: sliver */
+        0, 0, 3, 1e-7f, 0, 3, 0, 1, 3,             /* 3: needle */
+        -1, -1, 4, 2, -1, 4, -1, 2, 4,             /* 4: normal */
+        -1, -1, 4, 2, -1, 4, -1, 2, 4,             /* 5: duplicate of 4 */
+        0, 0, 5, NAN, 0, 5, 0, 1, 5,               /* 6: NaN vertex */
+        0, 0, 6, INFINITY, 0, 6, 0, 1, 6,          /* 7: Inf vertex */
+        0, 0, 7, FLT_MAX, 0, 7, 0, 1, 7,           /* 8: beyond RS_MAX_COORD */
+    };
+    uint32_t idx[3 * 10];
+    for (int i = 0; i < 27; i++) idx[i] = (uint32_t)i;
+    idx[27] = 0; idx[28] = 1; idx[29] = 99;       /* 9: out of range */
+    rs_mesh m = { p, 27, idx, 10 };
+    rs_scene *s = NULL;
+    ok(rs_scene_create(&m, NULL, &s) == RS_OK, "degenerate mesh builds");
+    rs_scene_info in;
+    rs_scene_get_info(s, &in);
+    ok(in.degenerate == 2 && in.dropped_nonfinite == 3 && in.dropped_index == 1,
+       "2 zero-area kept out, 3 bad-vertex and 1 bad-index triangles dropped (%zu, %zu, %zu)", in.degenerate,
+       in.dropped_nonfinite, in.dropped_index);
+    /* rays: down through every triangle's region, in planes, grazing */
+    enum { N = 4000 };
+    ray_buffer rb;
+    ray_buffer_alloc(&rb, N);
+    for (int i = 0; i < N; i++) {
+        float u[2];
+        hash_uniform2(3, (uint64_t)i, 0, 0, u);
+        float o[3] = { -0.5f + 2.5f * u[0], -0.5f + 2.5f * u[1], 10 }, d[3] = { 0, 0, -1 };
+        if (i % 4 == 1) { o[2] = 2; d[0] = 1; d[1] = 0.3f; d[2] = 0; o[0] = -1; }      /* in the sliver's plane */
+        if (i % 4 == 2) { o[2] = 1; d[0] = 1; d[1] = 1; d[2] = 0; o[0] = -1; o[1] = -1; } /* along the collinear one */
+        if (i % 4 == 3) { o[2] = 4; d[0] = u[0] - 0.5f; d[1] = 1; d[2] = 0; }          /* in the plane of 4 and 5 */
+        ray_buffer_set(&rb, (size_t)i, o, d, 0.0f, INFINITY);
+    }
+    rs_mesh mm = m;
+    exact_ref *ref = exact_ref_create(&mm);
+    exact_result *er = malloc(N * sizeof *er);
+    rs_rays rr = ray_buffer_view(&rb);
+    exact_ref_classify(ref, &rr, N, er);
+    rs_hit h[N];
+    for (int k = 0; k < 7; k++)
+        for (int isect = 0; isect < 2; isect++) {
+            rs_options o;
+            rs_options_default(&o);
+            o.kernel = kconfs[k].kernel;
+            o.width = kconfs[k].width;
+            o.isect = (rs_isect)isect;
+            rs_trace_closest(s, &rr, N, h, &o);
+            size_t bad = 0, nonfinite = 0, dead = 0, inplane = 0;
+            for (int i = 0; i < N; i++) {
+                nonfinite += !finite_hit(&h[i]);
+                bad += er[i].cls == CLEAR_MISS && h[i].prim != RS_INVALID;
+                bad += er[i].cls == CLEAR_HIT && h[i].prim != er[i].prim && !(er[i].prim == 4 && h[i].prim == 5) &&
+                       !(er[i].prim == 5 && h[i].prim == 4);
+                dead += h[i].prim != RS_INVALID && (h[i].prim == 0 || h[i].prim == 1 || h[i].prim >= 6);
+                inplane += i % 4 != 0 && h[i].prim != RS_INVALID;
+            }
+            ok(bad == 0 && nonfinite == 0 && dead == 0 && inplane == 0,
+               "degenerate geometry, %s %s: no false hits, no NaN, dropped and zero-area never hit, rays in planes miss (%zu, %zu, %zu, %zu)",
+               kconfs[k].name, isect ? "mt" : "watertight", bad, nonfinite, dead, inplane);
+        }
+    free(er);
+    exact_ref_destroy(ref);
+    ray_buffer_free(&rb);
+    rs_scene_destroy(s);
+}
+
+/* Segment ends: each ray is traced once with [0, inf) to learn the kernel's own t, then
+   with tnear = t (miss: tnear < t), tnear = t's predecessor (hit), tfar = t (hit: t <= tfar),
+   tfar = t's predecessor (miss); directions of magnitude 1, 1e-20, 1e20 and 2^-99 must give
+   t within 2 ulps of 3 / magnitude. */
+static void bounds_and_scaling(void)
+{
+    const float p[9] = { 0, 0, 0, 4, 0, 0, 0, 4, 0 };
+    rs_mesh m = { p, 3, NULL, 1 };
+    rs_scene *s = NULL;
+    rs_scene_create(&m, NULL, &s);
+    enum { N = 64 };
+    float ox[N], oy[N], oz[N], dx[N], dy[N], dz[N], tn[N], tf[N];
+    const float scales[4] = { 1.0f, 1e-20f, 1e20f, 0x1p-99f };
+    for (int k = 0; k < 7; k++) {
+        rs_options o;
+        rs_options_default(&o);
+        o.kernel = kconfs[k].kernel;
+        o.width = kconfs[k].width;
+        for (int i = 0; i < N; i++) {
+            float sc = scales[i % 4];
+            ox[i] = 0.5f + 0.01f * (float)(i % 16); oy[i] = 0.7f + 0.03f * (float)(i % 7); oz[i] = 3;
+            dx[i] = 0.01f * sc * (float)(i % 3); dy[i] = (i / 4) % 2 ? -0.0f : 0.0f; dz[i] = -sc;
+            tn[i] = 0; tf[i] = INFINITY;
+        }
+        rs_rays r = { ox, oy, oz, dx, dy, dz, tn, tf };
+        rs_hit h0[N], h[N];
+        rs_trace_closest(s, &r, N, h0, &o);
+        int scaled_ok = 1, ends_ok = 1;
+        for (int i = 0; i < N; i++) {
+            float want = 3.0f / scales[i % 4];
+            scaled_ok &= h0[i].prim == 0 && fabsf(h0[i].t - want) <= 2.0f * (nextafterf(want, INFINITY) - want);
+        }
+        for (int c = 0; c < 4; c++) {
+            for (int i = 0; i < N; i++) {
+                float t = h0[i].t;
+                tn[i] = c == 0 ? t : c == 1 ? nextafterf(t, 0) : 0;
+                tf[i] = c == 2 ? t : c == 3 ? nextafterf(t, 0) : INFINITY;
+            }
+            rs_trace_closest(s, &r, N, h, &o);
+            for (int i = 0; i < N; i++) {
+                int want_hit = c == 1 || c == 2;
+                int good = want_hit ? (h[i].prim == 0 && h[i].t == h0[i].t) : h[i].prim == RS_INVALID;
+                if (!good && ends_ok) diag("%s: ray %d case %d: t0 %.9g tnear %.9g tfar %.9g -> prim %u t %.9g", kconfs[k].name, i, c, h0[i].t, tn[i], tf[i], h[i].prim, h[i].t);
+                ends_ok &= good;
+            }
+        }
+        ok(scaled_ok, "%s: directions of magnitude 1, 1e-20, 1e20, 2^-99 give t = 3/magnitude (2 ulps)", kconfs[k].name);
+        ok(ends_ok, "%s: a hit exactly at tnear is excluded, exactly at tfar included", kconfs[k].name);
+    }
+    rs_scene_destroy(s);
+}
+
+static void secondary(void)
+{
+    const char *scenes[4] = { "proc:room", "proc:forest:30000", "cornellbox-glossy", "sibenik" };
+    for (int si = 0; si < 4; si++) {
+        scene_data sd;
+        rs_scene *s;
+        if (tu_load(scenes[si], &sd, &s) != 0) continue;
+        ray_buffer cam, dr;
+        raygen_camera(&sd.cam, 128, 128, 2, 9, &cam);
+        uint32_t *src;
+        raygen_diffuse(s, &sd, &cam, 4, &dr, &src);
+        rs_hit *h = malloc((dr.count ? dr.count : 1) * sizeof *h);
+        size_t self = 0;
+        for (int k = 0; k < 7; k++) {
+            rs_rays rr = ray_buffer_view(&dr);
+            rs_options o;
+            rs_options_default(&o);
+            o.kernel = kconfs[k].kernel;
+            o.width = kconfs[k].width;
+            rs_trace_closest(s, &rr, dr.count, h, &o);
+            for (size_t i = 0; i < dr.count; i++) self += h[i].prim == src[i];
+        }
+        ok(self == 0, "%s: %zu bounce rays from hit points never re-hit their own triangle (every kernel)", scenes[si], dr.count);
+        free(h);
+        free(src);
+        ray_buffer_free(&cam);
+        ray_buffer_free(&dr);
+        rs_scene_destroy(s);
+        scene_data_free(&sd);
+    }
+}
+
+static void invalid_cost(void)
+{
+    scene_data sd;
+    rs_scene *s;
+    if (tu_load("proc:forest:30000", &sd, &s) != 0) return;
+    enum { N = 20000 };
+    ray_buffer rb;
+    ray_buffer_alloc(&rb, N);
+    for (int i = 0; i < N; i++) {
+        float o[3] = { 0, 1, 0 }, d[3] = { 1, 0, 0 }, tn = 0, tf = INFINITY;
+        switch (i % 6) {
+        case 0: o[i % 3] = NAN; break;
+        case 1: d[i % 3] = INFINITY; break;
+        case 2: d[0] = d[1] = d[2] = 0; break;
+        case 3: tn = NAN; break;
+        case 4: tf = NAN; break;
+        default: o[1] = -INFINITY; break;
+        }
+        ray_buffer_set(&rb, (size_t)i, o, d, tn, tf);
+    }
+    rs_rays rr = ray_buffer_view(&rb);
+    rs_hit *h = malloc(N * sizeof *h);
+    for (int k = 0; k < 7; k++) {
+        rs_stats st;
+        memset(&st, 0, sizeof st);
+        rs_options o;
+        rs_options_default(&o);
+        o.kernel = kconfs[k].kernel;
+        o.width = kconfs[k].width;
+        o.stats = &st;
+        rs_trace_closest(s, &rr, N, h, &o);
+        size_t good = 0;
+        for (int i = 0; i < N; i++) good += h[i].prim == RS_INVALID && h[i].t == INFINITY;
+        ok(good == N && st.box_active == 0 && st.tri_active == 0,
+           "%s: %d invalid rays: all misses, no box or triangle test spent on them (%llu, %llu)", kconfs[k].name, N,
+           (unsigned long long)st.box_active, (unsigned long long)st.tri_active);
+    }
+    free(h);
+    ray_buffer_free(&rb);
+    rs_scene_destroy(s);
+    scene_data_free(&sd);
+}
+
+int main(void)
+{
+    int fast = tu_fast();
+    watertight(fast);
+    degenerate();
+    bounds_and_scaling();
+    secondary();
+    invalid_cost();
+    return tap_done();
+}
