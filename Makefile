@@ -59,6 +59,7 @@ help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
 	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
+	@echo "make fuzz       libFuzzer targets (glTF, ray files, kernels), FUZZ_SECONDS each (default 60)"
 	@echo "make install    PREFIX=$(PREFIX) DESTDIR=...: header, libraries, raysift.pc, raysift"
 	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
 
@@ -120,7 +121,11 @@ test: deps
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory bench QUICK=1
+	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(TEST_FUZZ_SECONDS)
 	@$(MAKE) --no-print-directory test-asan
+
+# make test fuzzes each target this long (make fuzz alone: FUZZ_SECONDS, default 60).
+TEST_FUZZ_SECONDS ?= 30
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
 # AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).

@@ -53,6 +53,17 @@ static double box_area(const box *b)
     return dx * dy + dy * dz + dz * dx;
 }
 
+/* Bin of a centroid coordinate: floor((c - lo) * scale) clamped to [0, bins-1]. scale can
+   be +inf when the extent is tiny (bins / denormal), and the product then inf or NaN: both
+   clamp instead of overflowing an int. Used by the binning and the partition alike. */
+static inline int bin_of(float c, float lo, float scale, unsigned bins)
+{
+    float f = (c - lo) * scale;
+    if (!(f > 0.0f)) return 0;
+    if (f >= (float)bins) return (int)bins - 1;
+    return (int)f;
+}
+
 typedef struct split {
     int axis, bin; /* left side: bins < bin */
     double cost;
@@ -72,9 +83,7 @@ static split find_split(const build_ctx *c, size_t b, size_t e, const box *cb, d
         for (unsigned i = 0; i < K; i++) { box_empty(&bins[i]); counts[i] = 0; }
         for (size_t i = b; i < e; i++) {
             uint32_t r = c->refs[i];
-            int bi = (int)((c->centroid[3 * r + axis] - cb->lo[axis]) * scale);
-            if (bi < 0) bi = 0;
-            if (bi >= (int)K) bi = (int)K - 1;
+            int bi = bin_of(c->centroid[3 * r + axis], cb->lo[axis], scale, K);
             box_grow(&bins[bi], c->prims[r].bmin, c->prims[r].bmax);
             counts[bi]++;
         }
@@ -162,8 +171,7 @@ static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, siz
             size_t i = b, j = e;
             while (i < j) {
                 uint32_t r = c->refs[i];
-                int bi = (int)((c->centroid[3 * r + axis] - cb.lo[axis]) * scale);
-                if (bi >= (int)c->p.bins) bi = (int)c->p.bins - 1;
+                int bi = bin_of(c->centroid[3 * r + axis], cb.lo[axis], scale, c->p.bins);
                 if (bi < s.bin) i++;
                 else { c->refs[i] = c->refs[--j]; c->refs[j] = r; }
             }

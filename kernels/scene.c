@@ -1,5 +1,6 @@
 /* Scene construction: validates the caller's triangles, builds the BVH, and stores the
  * kept triangles in leaf order (9 floats each) so that a leaf's triangles are adjacent. */
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "scene.h"
 
 #include <math.h>

@@ -137,6 +137,16 @@ int main(void)
     rs_trace_closest(s, &r, 1, &h, NULL);
     ok(h.prim < N && h.t == 1.0f, "identical triangles: a ray hits one of them (prim %u)", h.prim);
     rs_scene_destroy(s);
+    /* found by fuzz_gltf: centroids a denormal apart make bins/extent overflow to +inf */
+    {
+        float q[18] = { 0, 0, 0, 1, 0, 0, 0, 1, 0, 1e-44f, 0, 0, 1.0f, 0, 0, 1e-44f, 1, 0 };
+        rs_mesh dm = { q, 6, NULL, 2 };
+        rs_build_options bo = { 1, 32, 1, 0 };
+        rs_scene *ds = NULL;
+        ok(rs_scene_create(&dm, &bo, &ds) == RS_OK && ds->tri_count == 2, "centroids a denormal apart: builds (no overflowing bin index)");
+        check_tree(ds, 1, "denormal extent");
+        rs_scene_destroy(ds);
+    }
     m.triangle_count = 1;
     ok(rs_scene_create(&m, NULL, &s) == RS_OK && s->node_count == 1 && s->nodes[0].count == 1, "one triangle: a single leaf");
     rs_scene_destroy(s);
