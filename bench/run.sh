@@ -110,7 +110,7 @@ echo "- scenes: cornellbox-glossy stands in for the paper's erw6, conference is 
 echo
 echo "## 1. SIMD efficiency of the diffuse bounce rays (the paper's Table 1)"
 echo
-echo "Traversal / intersection efficiency in percent, bounce rays only (primary rays excluded), ${EFF_RES}x${EFF_RES}, $EFF_SPP spp, one diffuse bounce per primary hit; $( [ "$EFF_STRIDE" -gt 1 ] && echo "every ${EFF_STRIDE}nd 64x64 region of the image rendered (the same pixels for every configuration); ")definitions in docs/performance.md. Paper: Wald et al. 2007, Table 1 (erw6 / conference / fairy forest). Our packets use independent random numbers per pixel; the paper's bounce packets were far more coherent, which its packet figures reflect."
+echo "Traversal / intersection efficiency in percent, bounce rays only (primary rays excluded), ${EFF_RES}x${EFF_RES}, $EFF_SPP spp, one diffuse bounce per primary hit; $( [ "$EFF_STRIDE" -gt 1 ] && echo "every ${EFF_STRIDE}nd 64x64 region of the image rendered (the same pixels for every configuration); ")definitions in docs/performance.md. Any cell can be reproduced with \`raysift render --scene S --res $EFF_RES --spp $EFF_SPP --kernel stream|packet --width W --tile T --region-stride $EFF_STRIDE --stats\` (the \"[bounce rays]\" block). Paper: Wald et al. 2007, Table 1 (erw6 / conference / fairy forest). Our packets use independent random numbers per pixel; the paper's bounce packets were far more coherent, which its packet figures reflect."
 echo
 awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
     if (!($1 in sseen)) { sseen[$1] = 1; sorder[++m] = $1 }

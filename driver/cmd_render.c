@@ -39,6 +39,8 @@ static void usage(void)
            "  --seed N           sample seed (default 1)\n"
            "  --isect T          watertight (default) | mt;  --bounds robust (default) | fast\n"
            "  --stats            print SIMD efficiency of the primary and the bounce rays\n"
+           "  --region-stride K  render only every K-th 64x64 region (scan order), 1..64 (default 1:\n"
+           "                     all); the bench's efficiency table uses 2 at 1024x1024\n"
            "  --quiet            no progress and no summary\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments, unreadable scenes or unwritable output.\n");
@@ -114,6 +116,7 @@ int cmd_render(int argc, char **argv)
         else if (!strcmp(a, "--up")) { cli_vec3("render", a, cli_value("render", argc, argv, &i), cam.up); have[2] = 1; }
         else if (!strcmp(a, "--fov")) { cam.fovy_deg = (float)cli_double("render", a, cli_value("render", argc, argv, &i), 0.01, 179.0); have[3] = 1; }
         else if (!strcmp(a, "--stats")) c.stats = 1;
+        else if (!strcmp(a, "--region-stride")) c.tile_stride = (int)cli_uint("render", a, cli_value("render", argc, argv, &i), 1, 64);
         else if (!strcmp(a, "--quiet")) quiet = 1;
         else cli_fail("render", "unknown option '%s' (see 'raysift render --help')", a);
     }

@@ -147,6 +147,11 @@ int main(void)
     ok(rc == 2 && strstr(err, "unknown command"), "unknown command: exit 2");
     rc = tu_run(err, sizeof err, "%s trace --help >/dev/null && %s info --help >/dev/null && %s rays --help >/dev/null && %s --help >/dev/null", tu_raysift(), tu_raysift(), tu_raysift(), tu_raysift());
     ok(rc == 0, "--help of every command exits 0");
+    if (!tu_fast()) { /* sanitizer builds reserve terabytes of address space: skip there */
+        rc = tu_run(err, sizeof err, "ulimit -v 600000; %s info proc:forest:20000000", tu_raysift());
+        ok(rc == 2 && strstr(err, "out of memory") && count_lines(err) == 1,
+           "a scene too large for the memory (600 MB limit): one-line 'out of memory', exit 2 (%.80s)", err);
+    }
     ray_buffer_free(&rb);
     return tap_done();
 }
