@@ -9,7 +9,7 @@
  *   - on the diffuse bounce rays of a scene: the wrong-primitive rate on clear interior
  *     hits and the relative t error |t - t*| / t* (p50, p99, max) against the
  *     double-precision reference (tests/exact_ref.c);
- *   - throughput on those diffuse rays (2 threads, median of runs).
+ *   - throughput on those diffuse rays (2 threads, 16,384-ray streams, median of runs).
  *
  * usage: rsbench-error OUT.csv SPHERE_K NRAYS RES RUNS SCENE
  */
@@ -88,6 +88,7 @@ static void run(void *p)
     o.isect = j->v->isect;
     o.robust_bounds = j->v->robust;
     o.threads = 2;
+    o.stream_size = 16384; /* several streams, so both threads work on these few rays */
     rs_trace_closest(j->t->s, j->r, j->n, j->h, &o);
 }
 

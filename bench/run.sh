@@ -11,11 +11,11 @@ mkdir -p "$OUT"
 rm -f "$OUT"/*.csv "$OUT"/*.txt "$OUT"/*.png "$OUT"/REPORT.md
 
 if [ "$MODE" = quick ]; then
-  EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48
+  EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48; ERR_RES=128
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
 else
-  EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128
+  EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
   SCALE_N="10000 40000 160000 640000 2560000 4000000"; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
 fi
@@ -35,7 +35,7 @@ stamp "2/5 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their 
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$OUT/build.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
 stamp "3/5 speed against error"
-"$B/rsbench-error" "$OUT/error.csv" "$ERR_K" "$ERR_RAYS" 256 "$RUNS" conference > "$OUT/error.txt"
+"$B/rsbench-error" "$OUT/error.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
 stamp "4/5 scaling"
 # shellcheck disable=SC2086
 "$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
@@ -146,7 +146,7 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); verdict = ($10 == 0 && $11 == 0 && $12 == 0
 echo
 echo "## 3. Speed against error"
 echo
-echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays, 2 threads, raysift's stream kernel at W = 16."
+echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays (${ERR_RES}x${ERR_RES} camera rays' bounces), 2 threads, raysift's stream kernel at W = 16 with 16,384-ray streams, Embree's rtcIntersect1."
 echo
 echo "| variant | holes/M at 0 | 1e4 | 1e5 | 1e6 | grid cube holes/M | wrong prim /M | t error p50 | p99 | max | Mrays/s |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"

@@ -101,14 +101,4 @@ static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end
     RS_COUNT(st, rays, end - begin);
 }
 
-void RS_KFN(rs_packet_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                               rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
-{
-    run(s, rays, begin, end, hits, cfg, 0, st);
-}
-
-void RS_KFN(rs_packet_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                           rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
-{
-    run(s, rays, begin, end, hits, cfg, 1, st);
-}
+RS_DEFINE_ENTRY_POINTS(packet)

@@ -29,4 +29,19 @@
 /* Kernel entry names: width and stats variant, e.g. rs_packet_any_w8s. */
 #define RS_KFN(name) RS_CAT3(name, RS_W, RS_STATS_SUFFIX)
 
+/* The two exported entry points of a SIMD kernel, around its static
+   run(s, rays, begin, end, hits, cfg, any, st). */
+#define RS_DEFINE_ENTRY_POINTS(kind)                                                              \
+    void RS_KFN(rs_##kind##_closest)(const rs_scene *s, const rs_rays *rays, size_t begin,       \
+                                     size_t end, rs_hit *hits, const rs_trace_cfg *cfg,          \
+                                     rs_stats *st)                                               \
+    {                                                                                            \
+        run(s, rays, begin, end, hits, cfg, 0, st);                                              \
+    }                                                                                            \
+    void RS_KFN(rs_##kind##_any)(const rs_scene *s, const rs_rays *rays, size_t begin,           \
+                                 size_t end, rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st) \
+    {                                                                                            \
+        run(s, rays, begin, end, hits, cfg, 1, st);                                              \
+    }
+
 #endif /* RS_STATS_H */

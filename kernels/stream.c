@@ -281,14 +281,4 @@ static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end
     }
 }
 
-void RS_KFN(rs_stream_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                               rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
-{
-    run(s, rays, begin, end, hits, cfg, 0, st);
-}
-
-void RS_KFN(rs_stream_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
-                           rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
-{
-    run(s, rays, begin, end, hits, cfg, 1, st);
-}
+RS_DEFINE_ENTRY_POINTS(stream)
