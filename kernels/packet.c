@@ -7,7 +7,7 @@
 #include "box_test.h"
 #include "scene.h"
 #include "stats.h"
-#include "triangle_test.h"
+#include "leaf.h"
 
 typedef struct pframe {
     uint32_t node;
@@ -22,8 +22,8 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     vray r;
     vmask valid = ray_load_group(src, b, m, &r);
-    vfloat tf = r.tfar, bt = vsplat(0.0f), bu = bt, bv = bt;
-    vint bp = vspliti((int32_t)RS_INVALID);
+    vfloat tf = r.tfar;
+    leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     if (s->nodes && vany(valid)) {
         pframe stack[RS_BVH_MAX_DEPTH + 2];
         int sp = 0;
@@ -43,19 +43,7 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
             RS_COUNT(st, nodes_active, active);
             const rs_node *nd = &s->nodes[f.node];
             if (nd->count > 0) {
-                for (uint32_t k = nd->index; k < nd->index + nd->count; k++) {
-                    vfloat t = vsplat(0.0f), u = t, v = t;
-                    const float *p = &s->tri_verts[9 * (size_t)k];
-                    vmask h = (mt ? tri_moller_trumbore(&r, tf, p, &t, &u, &v) : tri_watertight(&r, tf, p, &t, &u, &v)) & f.mask;
-                    RS_COUNT(st, tri_ops, 1);
-                    RS_COUNT(st, tri_issued, RS_W);
-                    RS_COUNT(st, tri_active, active);
-                    if (!vany(h)) continue;
-                    bt = vsel(h, t, bt); bu = vsel(h, u, bu); bv = vsel(h, v, bv);
-                    bp = vseli(h, vspliti((int32_t)s->tri_prim[k]), bp);
-                    tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, tf);
-                    if (any) f.mask = f.mask & vnot(h);
-                }
+                leaf_intersect(s, nd, &r, f.mask, mt, any, active, st, &tf, &best);
                 continue;
             }
             const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
@@ -80,13 +68,13 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     }
     for (int i = 0; i < m; i++) {
         rs_hit *h = &hits[b + (size_t)i];
-        if (bp[i] == (int32_t)RS_INVALID) {
+        if (best.prim[i] == (int32_t)RS_INVALID) {
             rs_hit_miss(h);
         } else {
-            h->t = bt[i] * r.tscale[i];
-            h->u = bu[i];
-            h->v = bv[i];
-            h->prim = (uint32_t)bp[i];
+            h->t = best.t[i] * r.tscale[i];
+            h->u = best.u[i];
+            h->v = best.v[i];
+            h->prim = (uint32_t)best.prim[i];
         }
     }
 }

@@ -22,7 +22,7 @@
 #include "filter.h"
 #include "scene.h"
 #include "stats.h"
-#include "triangle_test.h"
+#include "leaf.h"
 
 /* Structure-of-arrays ray storage of one stream (scaled parametrisation, see ray.h). */
 typedef struct stream_ws {
@@ -164,32 +164,18 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, const rs_node *leaf,
             r.kx = vgatheri(w->kx, idx); r.ky = vgatheri(w->ky, idx); r.kz = vgatheri(w->kz, idx);
         }
         vfloat tf = vgather(w->tfar, idx);
-        vfloat bt = tf, bu = vsplat(0.0f), bv = vsplat(0.0f);
-        vint bp = vspliti((int32_t)RS_INVALID);
-        vmask hitany = iota < 0;
-        for (uint32_t k = leaf->index; k < leaf->index + leaf->count; k++) {
-            vfloat t = vsplat(0.0f), u = t, v = t;
-            const float *p = &s->tri_verts[9 * (size_t)k];
-            vmask h = (mt ? tri_moller_trumbore(&r, tf, p, &t, &u, &v) : tri_watertight(&r, tf, p, &t, &u, &v)) & lanes;
-            RS_COUNT(st, tri_ops, 1);
-            RS_COUNT(st, tri_issued, RS_W);
-            RS_COUNT(st, tri_active, m);
-            if (!vany(h)) continue;
-            bt = vsel(h, t, bt); bu = vsel(h, u, bu); bv = vsel(h, v, bv);
-            bp = vseli(h, vspliti((int32_t)s->tri_prim[k]), bp);
-            tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, tf);
-            hitany = hitany | h;
-        }
+        leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
+        vmask hitany = leaf_intersect(s, leaf, &r, lanes, mt, any, m, st, &tf, &best);
         unsigned bits = vmovemask(hitany);
         while (bits) {
             int l = __builtin_ctz(bits);
             bits &= bits - 1;
             int32_t j = idx[l];
             w->tfar[j] = tf[l];
-            w->ht[j] = bt[l];
-            w->hu[j] = bu[l];
-            w->hv[j] = bv[l];
-            w->prim[j] = bp[l];
+            w->ht[j] = best.t[l];
+            w->hu[j] = best.u[l];
+            w->hv[j] = best.v[l];
+            w->prim[j] = best.prim[l];
         }
     }
 }

@@ -1,0 +1,43 @@
+/* One leaf against W rays, shared by the stream and packet kernels: each triangle of the
+ * leaf is tested against the active lanes (one W-wide ray/triangle operation each), and
+ * the closest hit so far (t, u, v, prim) and the lanes' tfar are updated in registers;
+ * for any-hit a hit lane's tfar becomes -inf, so it takes no further hit. */
+#ifndef RS_LEAF_H
+#define RS_LEAF_H
+
+#include "scene.h"
+#include "stats.h"
+#include "triangle_test.h"
+
+typedef struct leaf_best {
+    vfloat t, u, v;
+    vint prim;
+} leaf_best;
+
+/* Returns the lanes that hit a triangle of the leaf. active = number of active lanes
+   (for the counters). */
+static inline vmask leaf_intersect(const rs_scene *s, const rs_node *leaf, const vray *r, vmask lanes,
+                                   int mt, int any, int active, rs_stats *st, vfloat *tf, leaf_best *best)
+{
+    vmask hitany = lanes & vnot(lanes);
+    (void)st;
+    (void)active;
+    for (uint32_t k = leaf->index; k < leaf->index + leaf->count; k++) {
+        vfloat t = vsplat(0.0f), u = t, v = t;
+        const float *p = &s->tri_verts[9 * (size_t)k];
+        vmask h = (mt ? tri_moller_trumbore(r, *tf, p, &t, &u, &v) : tri_watertight(r, *tf, p, &t, &u, &v)) & lanes;
+        RS_COUNT(st, tri_ops, 1);
+        RS_COUNT(st, tri_issued, RS_W);
+        RS_COUNT(st, tri_active, active);
+        if (!vany(h)) continue;
+        best->t = vsel(h, t, best->t);
+        best->u = vsel(h, u, best->u);
+        best->v = vsel(h, v, best->v);
+        best->prim = vseli(h, vspliti((int32_t)s->tri_prim[k]), best->prim);
+        *tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, *tf);
+        hitany = hitany | h;
+    }
+    return hitany;
+}
+
+#endif /* RS_LEAF_H */
