@@ -28,7 +28,7 @@
 typedef struct stream_ws {
     float *ox, *oy, *oz, *dx, *dy, *dz, *ix, *iy, *iz, *oix, *oiy, *oiz;
     float *sx, *sy, *sz, *tnear, *tfar, *tscale, *ht, *hu, *hv;
-    int32_t *kx, *ky, *kz, *prim;
+    int32_t *kpack, *prim; /* kpack: kx | ky << 2 | kz << 4 (one gather instead of three) */
     float *block;  /* one allocation behind every array above */
     int32_t *pool; /* substreams */
     size_t pool_cap, cap;
@@ -38,7 +38,7 @@ static int ws_init(stream_ws *w, size_t cap)
 {
     const size_t stride = cap + RS_W;
     w->cap = cap;
-    w->block = malloc(25 * stride * sizeof(float));
+    w->block = malloc(23 * stride * sizeof(float));
     w->pool_cap = 4 * stride;
     w->pool = malloc(w->pool_cap * sizeof(int32_t));
     if (!w->block || !w->pool) return -1;
@@ -46,8 +46,8 @@ static int ws_init(stream_ws *w, size_t cap)
                       &w->oix, &w->oiy, &w->oiz, &w->sx, &w->sy, &w->sz, &w->tnear, &w->tfar,
                       &w->tscale, &w->ht, &w->hu, &w->hv };
     for (int k = 0; k < 21; k++) *f[k] = w->block + (size_t)k * stride;
-    int32_t **g[4] = { &w->kx, &w->ky, &w->kz, &w->prim };
-    for (int k = 0; k < 4; k++) *g[k] = (int32_t *)(w->block + (size_t)(21 + k) * stride);
+    int32_t **g[2] = { &w->kpack, &w->prim };
+    for (int k = 0; k < 2; k++) *g[k] = (int32_t *)(w->block + (size_t)(21 + k) * stride);
     return 0;
 }
 
@@ -85,7 +85,7 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
         vstore(w->ix + i, r.ix); vstore(w->iy + i, r.iy); vstore(w->iz + i, r.iz);
         vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
         vstore(w->sx + i, r.sx); vstore(w->sy + i, r.sy); vstore(w->sz + i, r.sz);
-        vstorei(w->kx + i, r.kx); vstorei(w->ky + i, r.ky); vstorei(w->kz + i, r.kz);
+        vstorei(w->kpack + i, r.kx | (r.ky << 2) | (r.kz << 4));
         vstore(w->tnear + i, r.tnear); vstore(w->tfar + i, r.tfar); vstore(w->tscale + i, r.tscale);
         vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
         k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
@@ -108,8 +108,8 @@ static inline void gather_box(const stream_ws *w, vint idx, int robust, vray *r)
 typedef struct box_ctx {
     const stream_ws *w;
     const rs_node *node;
-    const float *dir_axis; /* direction component along the node's split axis, or NULL */
-    size_t neg;            /* survivors with a negative component there */
+    int axis;              /* the node's split axis, or -1 for a leaf */
+    size_t neg;            /* survivors whose direction is negative along it */
     rs_stats *st;
 } box_ctx;
 
@@ -121,7 +121,10 @@ static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint id
     gather_box(c->w, idx, robust, &r);
     vfloat te;
     vmask hit = box_test(&r, vgather(c->w->tfar, idx), c->node->bmin, c->node->bmax, robust, &te) & lanes;
-    if (c->dir_axis) c->neg += (size_t)__builtin_popcount(vmovemask(hit & (vgather(c->dir_axis, idx) < 0.0f)));
+    if (c->axis >= 0) { /* the sign of 1/d is the sign of d (-0 gives -inf): no extra gather */
+        vfloat inv = c->axis == 0 ? r.ix : c->axis == 1 ? r.iy : r.iz;
+        c->neg += (size_t)__builtin_popcount(vmovemask(hit & (inv < 0.0f)));
+    }
     RS_COUNT(c->st, box_ops, 1);
     RS_COUNT(c->st, box_issued, RS_W);
     RS_COUNT(c->st, box_active, __builtin_popcount(vmovemask(lanes)));
@@ -135,8 +138,7 @@ static vmask box_group_fast(void *c, vint idx, vmask lanes) { return box_group(c
 static size_t filter_node(const stream_ws *w, const rs_node *node, const int32_t *in, size_t n,
                           int32_t *out, int robust, size_t *neg, rs_stats *st)
 {
-    const float *axis_dir[3] = { w->dx, w->dy, w->dz };
-    box_ctx c = { w, node, node->count == 0 ? axis_dir[node->axis] : NULL, 0, st };
+    box_ctx c = { w, node, node->count == 0 ? (int)node->axis : -1, 0, st };
     size_t k = robust ? stream_filter(in, n, out, box_group_robust, &c, 1)
                       : stream_filter(in, n, out, box_group_fast, &c, 1);
     *neg = c.neg;
@@ -161,7 +163,8 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, const rs_node *leaf,
             r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
         } else {
             r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
-            r.kx = vgatheri(w->kx, idx); r.ky = vgatheri(w->ky, idx); r.kz = vgatheri(w->kz, idx);
+            vint kp = vgatheri(w->kpack, idx);
+            r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
         }
         vfloat tf = vgather(w->tfar, idx);
         leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
