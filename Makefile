@@ -66,13 +66,17 @@ help:
 deps:
 	@sh tools/deps.sh
 
+# W = 16 objects ask for 512-bit code: with -march=native on recent Intel cores GCC prefers
+# 256-bit vectors and splits the 16-lane operations (measured: the stream kernel at W = 16
+# ran at half speed, 3.5 against 6.9 Mrays/s on conference diffuse rays, one thread).
+KFLAGS_W16 := -mprefer-vector-width=512
 define width_rules
 $(BUILD)/lib/%_w$(1).o: kernels/%.c $(HEADERS)
 	@mkdir -p $$(@D)
-	$$(CC) $$(KFLAGS) -DRS_W=$(1) -c $$< -o $$@
+	$$(CC) $$(KFLAGS) $$(KFLAGS_W$(1)) -DRS_W=$(1) -c $$< -o $$@
 $(BUILD)/lib/%_w$(1)s.o: kernels/%.c $(HEADERS)
 	@mkdir -p $$(@D)
-	$$(CC) $$(KFLAGS) -DRS_W=$(1) -DRS_STATS -c $$< -o $$@
+	$$(CC) $$(KFLAGS) $$(KFLAGS_W$(1)) -DRS_W=$(1) -DRS_STATS -c $$< -o $$@
 endef
 $(foreach w,1 $(WIDTHS),$(eval $(call width_rules,$(w))))
 $(BUILD)/lib/%.o: kernels/%.c $(HEADERS)
