@@ -92,6 +92,24 @@ static void run(void *p)
     rs_trace_closest(j->t->s, j->r, j->n, j->h, &o);
 }
 
+/* Holes per million rays of every variant on a closed mesh: the share of rays that miss. */
+static void hole_rates(const scene_data *sd, const ray_buffer *rb, double out[NV])
+{
+    tracer t;
+    tracer_make(&t, sd);
+    rs_rays rr = ray_buffer_view(rb);
+    rs_hit *h = malloc((rb->count ? rb->count : 1) * sizeof *h);
+    for (size_t v = 0; v < NV; v++) {
+        job j = { &t, &variants[v], &rr, rb->count, h };
+        run(&j);
+        size_t miss = 0;
+        for (size_t i = 0; i < rb->count; i++) miss += h[i].prim == RS_INVALID;
+        out[v] = rb->count ? 1e6 * (double)miss / (double)rb->count : 0.0;
+    }
+    free(h);
+    tracer_free(&t);
+}
+
 static int cmpd(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -114,43 +132,25 @@ int main(int argc, char **argv)
         double c[3] = { offsets[oi], 0.5 * offsets[oi], -0.25 * offsets[oi] }, radius = fmax(1.0, 1e-4 * offsets[oi]);
         hard_sphere(K, c, radius, &sd);
         solid_desc sol = { 0, { c[0], c[1], c[2] }, { radius, 0, 0 } };
-        tracer t;
-        tracer_make(&t, &sd);
         ray_buffer rb;
+        double hs[NV], he[NV];
         hard_aim_rays(&sd, c, solid_inside, &sol, nrays, 7, &rb);
-        rs_rays rr = ray_buffer_view(&rb);
-        rs_hit *h = malloc(nrays * sizeof *h);
-        for (size_t v = 0; v < NV; v++) {
-            job j = { &t, &variants[v], &rr, rb.count, h };
-            run(&j);
-            size_t miss = 0;
-            for (size_t i = 0; i < rb.count; i++) miss += h[i].prim == RS_INVALID;
-            holes[v][oi] = 1e6 * (double)miss / (double)rb.count;
-        }
-        free(h);
+        hole_rates(&sd, &rb, hs);
         ray_buffer_free(&rb);
-        tracer_free(&t);
         scene_data_free(&sd);
         /* the grid cube: rays exactly through its vertices and edges */
         double go[3] = { offsets[oi], 0.5 * offsets[oi], -0.25 * offsets[oi] };
         hard_grid_cube(32, go, &sd);
-        tracer_make(&t, &sd);
         hard_grid_rays(32, go, nrays, 5, 0, &rb);
-        rr = ray_buffer_view(&rb);
-        h = malloc(nrays * sizeof *h);
+        hole_rates(&sd, &rb, he);
         for (size_t v = 0; v < NV; v++) {
-            job j = { &t, &variants[v], &rr, rb.count, h };
-            run(&j);
-            size_t miss = 0;
-            for (size_t i = 0; i < rb.count; i++) miss += h[i].prim == RS_INVALID;
-            exact_holes[v][oi] = 1e6 * (double)miss / (double)rb.count;
+            holes[v][oi] = hs[v];
+            exact_holes[v][oi] = he[v];
             printf("offset %-7g %-32s holes per million: sphere (near edges) %.1f, grid cube (exactly on edges) %.1f\n",
                    offsets[oi], variants[v].name, holes[v][oi], exact_holes[v][oi]);
         }
         fflush(stdout);
-        free(h);
         ray_buffer_free(&rb);
-        tracer_free(&t);
         scene_data_free(&sd);
     }
 

@@ -51,6 +51,15 @@ static int setup(const char *name, scene_data *sd, rs_scene **s, embree_ref **e,
     return *e ? 0 : -1;
 }
 
+static void teardown(scene_data *sd, rs_scene *s, embree_ref *e, ray_buffer *dr, rs_hit *h)
+{
+    free(h);
+    ray_buffer_free(dr);
+    embree_ref_destroy(e);
+    rs_scene_destroy(s);
+    scene_data_free(sd);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 7) { fprintf(stderr, "usage: %s TRIS.csv LENGTHS.csv RES RUNS LENGTH_SCENE N...\n", argv[0]); return 2; }
@@ -83,11 +92,7 @@ int main(int argc, char **argv)
         printf("forest %9zu triangles: raysift stream W=16 %.1f ns/ray, Embree best (%s) %.1f ns/ray\n", sd.triangle_count,
                tr.median / (double)dr.count * 1e9, embree_call_name(bc), best / (double)dr.count * 1e9);
         fflush(stdout);
-        free(h);
-        ray_buffer_free(&dr);
-        embree_ref_destroy(e);
-        rs_scene_destroy(s);
-        scene_data_free(&sd);
+        teardown(&sd, s, e, &dr, h);
     }
     fclose(tc);
     fprintf(lc, "stream_length,raysift_ns_per_ray_1thread,scene\n");
@@ -106,11 +111,7 @@ int main(int argc, char **argv)
             printf("%s: stream length %6zu: %.1f ns/ray\n", used, len, t.median / (double)dr.count * 1e9);
             fflush(stdout);
         }
-        free(h);
-        ray_buffer_free(&dr);
-        embree_ref_destroy(e);
-        rs_scene_destroy(s);
-        scene_data_free(&sd);
+        teardown(&sd, s, e, &dr, h);
     }
     fclose(lc);
     return 0;

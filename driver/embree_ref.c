@@ -7,6 +7,9 @@
  * and restored afterwards. */
 #include "embree_ref.h"
 
+#define RS_W 1 /* the scalar instantiation of the kernels' ray set-up */
+#include "../kernels/ray.h"
+
 #include <embree3/rtcore.h>
 #include <math.h>
 #include <omp.h>
@@ -135,20 +138,16 @@ double embree_ref_build_seconds(const embree_ref *e) { return e->build_seconds; 
 
 size_t embree_ref_bytes(const embree_ref *e) { return e->bytes > 0 ? (size_t)e->bytes : 0; }
 
-/* raysift's validity rule and direction scaling (kernels/ray.h), in scalar C. */
+/* raysift's own validity rule and direction scaling, from kernels/ray.h at width 1, so
+   that Embree is handed exactly the rays raysift's kernels trace. */
 static int prepare(const rs_rays *r, size_t i, float o[3], float d[3], float *tn, float *tf,
                    float *scale)
 {
     o[0] = r->org_x[i]; o[1] = r->org_y[i]; o[2] = r->org_z[i];
     d[0] = r->dir_x[i]; d[1] = r->dir_y[i]; d[2] = r->dir_z[i];
     *tn = r->tnear[i]; *tf = r->tfar[i];
-    for (int k = 0; k < 3; k++)
-        if (!isfinite(o[k]) || !isfinite(d[k])) return 0;
-    float m = fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2])));
-    if (!(m >= 0x1p-100f && m <= 0x1p100f) || isnan(*tn) || isnan(*tf) || *tn == INFINITY) return 0;
-    int ex;
-    frexpf(m, &ex); /* m = f * 2^ex, f in [0.5, 1) */
-    float s = ldexpf(1.0f, 1 - ex);
+    if (!ray_valid(o[0], o[1], o[2], d[0], d[1], d[2], *tn, *tf)) return 0;
+    float s = pow2_inverse_exponent(fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2]))));
     for (int k = 0; k < 3; k++) d[k] *= s;
     *tn /= s;
     *tf /= s;
