@@ -23,11 +23,11 @@ DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 
-LIB_SRC    := kernels/api.c kernels/scene.c kernels/bvh_build.c
+LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_wide.c kernels/bvh_build.c kernels/bvh_wide.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
 # (trace_w16 ...) and once more per width with the counters (trace_w16s, see stats.h).
 KERNEL_W1  := kernels/trace_scalar.c
-KERNEL_SIMD := kernels/stream.c kernels/packet.c
+KERNEL_SIMD := kernels/stream.c kernels/packet.c kernels/wide.c
 CHECK_SIMD := kernels/filter_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \

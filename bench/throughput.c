@@ -10,6 +10,7 @@
  * usage: rsbench-throughput OUT.csv BUILD.csv RES RUNS SCENE...
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,6 +50,53 @@ typedef struct job {
     int any, embree_call, threads;
     rs_options opt;
 } job;
+
+/* Every backend the bench times: raysift's kernels, then Embree's calls. */
+typedef struct backend_def {
+    const char *name;
+    rs_kernel kernel;
+    unsigned width;
+    size_t single_below; /* wide kernel: 0 default, 1 never single, SIZE_MAX always */
+    int embree_call;     /* >= 0: an Embree call instead of a raysift kernel */
+    int two_threads_only;
+} backend_def;
+
+static const backend_def backends[] = {
+    { "raysift-scalar", RS_KERNEL_SCALAR, 8, 0, -1, 1 },
+    { "raysift-stream4", RS_KERNEL_STREAM, 4, 0, -1, 0 },
+    { "raysift-stream8", RS_KERNEL_STREAM, 8, 0, -1, 0 },
+    { "raysift-stream16", RS_KERNEL_STREAM, 16, 0, -1, 0 },
+    { "raysift-wide4", RS_KERNEL_WIDE, 4, 0, -1, 0 },
+    { "raysift-wide8", RS_KERNEL_WIDE, 8, 0, -1, 0 },
+    { "raysift-wide16", RS_KERNEL_WIDE, 16, 0, -1, 0 },
+    { "raysift-wide8-nosingle", RS_KERNEL_WIDE, 8, 1, -1, 1 },
+    { "raysift-wide8-single", RS_KERNEL_WIDE, 8, SIZE_MAX, -1, 1 },
+    { "raysift-packet4", RS_KERNEL_PACKET, 4, 0, -1, 1 },
+    { "raysift-packet8", RS_KERNEL_PACKET, 8, 0, -1, 1 },
+    { "raysift-packet16", RS_KERNEL_PACKET, 16, 0, -1, 1 },
+    { "embree-1", RS_KERNEL_SCALAR, 8, 0, EMBREE_1, 0 },
+    { "embree-4", RS_KERNEL_SCALAR, 8, 0, EMBREE_4, 0 },
+    { "embree-8", RS_KERNEL_SCALAR, 8, 0, EMBREE_8, 0 },
+    { "embree-16", RS_KERNEL_SCALAR, 8, 0, EMBREE_16, 0 },
+    { "embree-16c", RS_KERNEL_SCALAR, 8, 0, EMBREE_16C, 0 },
+    { "embree-1M", RS_KERNEL_SCALAR, 8, 0, EMBREE_1M, 0 },
+};
+
+/* RSBENCH_BACKENDS="a,b,...": time only the backends named (for quick experiments);
+   unset: all of them. */
+static int backend_selected(const char *name)
+{
+    const char *sel = getenv("RSBENCH_BACKENDS");
+    if (!sel || !*sel) return 1;
+    size_t n = strlen(name);
+    for (const char *p = sel; *p;) {
+        const char *q = strchr(p, ',');
+        size_t len = q ? (size_t)(q - p) : strlen(p);
+        if (len == n && !strncmp(p, name, n)) return 1;
+        p += len + (q ? 1 : 0);
+    }
+    return 0;
+}
 
 static void run_job(void *p)
 {
@@ -97,28 +145,25 @@ int main(int argc, char **argv)
             rs_hit *hits = malloc((n ? n : 1) * sizeof *hits);
             for (int any = 0; any < 2; any++)
                 for (int threads = 1; threads <= 2; threads++) {
-                    /* backends: raysift's kernels (negative codes), then Embree's calls */
-                    const int calls[] = { -1, -4, -8, -16, -104, -108, -116, EMBREE_1, EMBREE_4, EMBREE_8, EMBREE_16, EMBREE_16C, EMBREE_1M };
-                    for (size_t c = 0; c < sizeof calls / sizeof *calls; c++) {
+                    for (size_t c = 0; c < sizeof backends / sizeof *backends; c++) {
+                        const backend_def *bd = &backends[c];
                         /* one thread: the stream kernels and Embree's calls (the scaling
                            plot); the slow baselines (scalar, packets) at 2 threads only */
-                        if (threads == 1 && (calls[c] == -1 || calls[c] < -100)) continue;
-                        job j = { s, calls[c] < 0 ? NULL : e, &rays, n, hits, any, calls[c], threads, { 0 } };
+                        if (threads == 1 && bd->two_threads_only) continue;
+                        if (!backend_selected(bd->name)) continue;
+                        job j = { s, bd->embree_call >= 0 ? e : NULL, &rays, n, hits, any, bd->embree_call, threads, { 0 } };
                         rs_options_default(&j.opt);
                         j.opt.threads = (unsigned)threads;
-                        char backend[64];
-                        if (calls[c] == -1) {
-                            j.opt.kernel = RS_KERNEL_SCALAR;
-                            snprintf(backend, sizeof backend, "raysift-scalar");
-                        } else if (calls[c] < 0) {
-                            int code = -calls[c];
-                            j.opt.kernel = code > 100 ? RS_KERNEL_PACKET : RS_KERNEL_STREAM;
-                            j.opt.width = (unsigned)(code % 100);
-                            j.opt.stream_size = 65536;
-                            snprintf(backend, sizeof backend, "raysift-%s%u", code > 100 ? "packet" : "stream", j.opt.width);
-                        } else {
-                            snprintf(backend, sizeof backend, "embree-%s", embree_call_name((embree_call)calls[c]));
-                        }
+                        j.opt.kernel = bd->kernel;
+                        j.opt.width = bd->width;
+                        j.opt.stream_size = 65536;
+                        j.opt.single_below = bd->single_below;
+                        /* RSBENCH_SINGLE_BELOW=N: the wide kernels' default threshold
+                           replaced (for measuring it) */
+                        const char *sbv = getenv("RSBENCH_SINGLE_BELOW");
+                        if (sbv && *sbv && bd->kernel == RS_KERNEL_WIDE && bd->single_below == 0)
+                            j.opt.single_below = (size_t)strtoull(sbv, NULL, 10);
+                        const char *backend = bd->name;
                         timing t = time_runs(run_job, &j, runs);
                         /* validation after timing: hit/miss always; prim only where the
                            backend reports it (closest hit) */

@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "embree", "stream", "packet", NULL };
+static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", NULL };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 static const char *const emodes[] = { "default", "robust", NULL };
@@ -25,10 +25,14 @@ static void usage(void)
            "  --scene S          a .glb/.gltf file, a manifest name (raysift scenes), or proc:SPEC\n"
            "  --rays IN          input rays (RSRAYS01)\n"
            "  --out OUT          output hits (RSHITS01)\n"
-           "  --kernel K         stream (default: SIMD stream filtering) | packet (SIMD packets of\n"
-           "                     W consecutive rays) | scalar (the reference) | embree (Embree 3)\n"
-           "  --width W          SIMD width of stream/packet: 4 | 8 (default) | 16\n"
+           "  --kernel K         stream (default: SIMD stream filtering, binary tree) | wide (stream\n"
+           "                     filtering over a W-ary tree, single rays for small substreams) |\n"
+           "                     packet (SIMD packets of W consecutive rays) | scalar (the\n"
+           "                     reference) | embree (Embree 3)\n"
+           "  --width W          SIMD width of stream/wide/packet: 4 | 8 (default) | 16\n"
            "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
+           "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
+           "                     (1: never; default %d) | always (single rays from the root)\n"
            "  --stats            print SIMD efficiency and work per ray (stdout)\n"
            "  --isect T          watertight (default, Woop et al. 2013) | mt (Moller-Trumbore)\n"
            "  --bounds B         robust (default, Ize 2013) | fast (non-conservative slab test)\n"
@@ -39,7 +43,8 @@ static void usage(void)
            "                     (c = coherent flag); any-hit records the triangle only with 1\n"
            "  --quiet            no summary line on stderr\n"
            "\n"
-           "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n");
+           "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n",
+           RS_SINGLE_BELOW_DEFAULT);
 }
 
 static void check_writable(const char *path)
@@ -55,7 +60,7 @@ int cmd_trace(int argc, char **argv)
     const char *scene = NULL, *in = NULL, *out = NULL;
     int kernel = 2, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
     unsigned threads = 2, width = 8;
-    size_t stream_size = 65536;
+    size_t stream_size = 65536, single_below = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
@@ -79,6 +84,10 @@ int cmd_trace(int argc, char **argv)
             if (width != 4 && width != 8 && width != 16) cli_fail("trace", "--width expects 4, 8 or 16, got '%s'", v);
         }
         else if (!strcmp(a, "--stream-size")) stream_size = (size_t)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 16777216);
+        else if (!strcmp(a, "--single-below")) {
+            const char *v = cli_value("trace", argc, argv, &i);
+            single_below = !strcmp(v, "always") ? SIZE_MAX : (size_t)cli_uint("trace", a, v, 1, 16777216);
+        }
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--quiet")) quiet = 1;
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
@@ -112,8 +121,10 @@ int cmd_trace(int argc, char **argv)
     } else {
         rs_options opt;
         rs_options_default(&opt);
-        opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
+        opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM
+                   : kernel == 3 ? RS_KERNEL_PACKET : RS_KERNEL_WIDE;
         opt.width = width;
+        opt.single_below = single_below;
         opt.stream_size = stream_size;
         opt.stats = stats ? &st : NULL;
         opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;

@@ -121,8 +121,12 @@ typedef enum rs_isect {
 typedef enum rs_kernel {
     RS_KERNEL_SCALAR = 0,  /* one ray at a time: the reference every SIMD kernel is checked against */
     RS_KERNEL_STREAM = 1,  /* SIMD stream filtering (Wald et al. 2007) */
-    RS_KERNEL_PACKET = 2   /* SIMD packets of W consecutive rays (the paper's baseline); the
+    RS_KERNEL_PACKET = 2,  /* SIMD packets of W consecutive rays (the paper's baseline); the
                               caller orders rays so that a packet is a pixel block */
+    RS_KERNEL_WIDE = 3     /* stream filtering over a W-ary tree: each W-ray group tested against
+                              every child box in one pass (Tsakok 2009); substreams smaller
+                              than single_below continue one ray at a time, each ray against
+                              all W children at once (Benthin et al. 2012) */
 } rs_kernel;
 
 /* SIMD-efficiency and work counters (definitions in docs/performance.md). A W-wide
@@ -148,7 +152,12 @@ typedef struct rs_options {
     size_t stream_size;   /* rays per stream for the stream kernel; 0 = default 65536 */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
     rs_stats *stats;      /* NULL (default): no counting; else the counters are added to it */
+    size_t single_below;  /* wide kernel: substreams of fewer rays go one ray at a time;
+                             0 = default (RS_SINGLE_BELOW_DEFAULT), 1 = never, SIZE_MAX = always */
 } rs_options;
+
+/* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
+#define RS_SINGLE_BELOW_DEFAULT 64
 
 /* Fills *opt with the defaults. */
 void rs_options_default(rs_options *opt);

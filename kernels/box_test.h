@@ -38,31 +38,44 @@ static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax)
     *tmax = vsel(tf < *tmax, tf, *tmax);
 }
 
-/* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
-   *tentry receives the entry distance (scaled parametrisation). */
-static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, const float *bmax,
-                             int robust, vfloat *tentry)
+/* The slab test on near planes (lx, ly, lz) and far planes (hx, hy, hz) already chosen by
+   the sign of the inverse direction: lanes whose segment [tnear, tfar] meets the box;
+   *tentry receives the entry distance. Written once for both arrangements: W rays against
+   one box (box_test) and one ray against W boxes (the wide kernel). */
+static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
+                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
+                                    vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
+                                    int robust, vfloat *tentry)
 {
-    vfloat tmin = r->tnear, tmax = tfar;
-    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
-    vfloat lx = vsel(nx, vsplat(bmax[0]), vsplat(bmin[0])), hx = vsel(nx, vsplat(bmin[0]), vsplat(bmax[0]));
-    vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
-    vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
+    vfloat tmin = tnear, tmax = tfar;
     if (robust) {
-        box_slab((lx - r->ox) * r->ix, (hx - r->ox) * r->ix, &tmin, &tmax);
-        box_slab((ly - r->oy) * r->iy, (hy - r->oy) * r->iy, &tmin, &tmax);
-        box_slab((lz - r->oz) * r->iz, (hz - r->oz) * r->iz, &tmin, &tmax);
+        box_slab((lx - ox) * ix, (hx - ox) * ix, &tmin, &tmax);
+        box_slab((ly - oy) * iy, (hy - oy) * iy, &tmin, &tmax);
+        box_slab((lz - oz) * iz, (hz - oz) * iz, &tmin, &tmax);
         /* Ize's factor on the smallest far distance, the ray's tfar included: a near
            distance rounded up may exceed a tfar that equals the exact entry (a hit exactly
            at tfar on the box's face); enlarging every far bound keeps the test conservative */
         tmax = tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
     } else {
-        box_slab(lx * r->ix - r->oix, hx * r->ix - r->oix, &tmin, &tmax);
-        box_slab(ly * r->iy - r->oiy, hy * r->iy - r->oiy, &tmin, &tmax);
-        box_slab(lz * r->iz - r->oiz, hz * r->iz - r->oiz, &tmin, &tmax);
+        box_slab(lx * ix - oix, hx * ix - oix, &tmin, &tmax);
+        box_slab(ly * iy - oiy, hy * iy - oiy, &tmin, &tmax);
+        box_slab(lz * iz - oiz, hz * iz - oiz, &tmin, &tmax);
     }
     *tentry = tmin;
     return tmin <= tmax;
+}
+
+/* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
+   *tentry receives the entry distance (scaled parametrisation). */
+static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, const float *bmax,
+                             int robust, vfloat *tentry)
+{
+    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
+    vfloat lx = vsel(nx, vsplat(bmax[0]), vsplat(bmin[0])), hx = vsel(nx, vsplat(bmin[0]), vsplat(bmax[0]));
+    vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
+    vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
+    return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear,
+                           tfar, lx, hx, ly, hy, lz, hz, robust, tentry);
 }
 
 #endif /* RS_BOX_TEST_H */

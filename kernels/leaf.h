@@ -16,13 +16,13 @@ typedef struct leaf_best {
 
 /* Returns the lanes that hit a triangle of the leaf. active = number of active lanes
    (for the counters). */
-static inline vmask leaf_intersect(const rs_scene *s, const rs_node *leaf, const vray *r, vmask lanes,
+static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes,
                                    int mt, int any, int active, rs_stats *st, vfloat *tf, leaf_best *best)
 {
     vmask hitany = lanes & vnot(lanes);
     (void)st;
     (void)active;
-    for (uint32_t k = leaf->index; k < leaf->index + leaf->count; k++) {
+    for (uint32_t k = first; k < first + count; k++) {
         vfloat t = vsplat(0.0f), u = t, v = t;
         const float *p = &s->tri_verts[9 * (size_t)k];
         vmask h = (mt ? tri_moller_trumbore(r, *tf, p, &t, &u, &v) : tri_watertight(r, *tf, p, &t, &u, &v)) & lanes;

@@ -43,7 +43,7 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
             RS_COUNT(st, nodes_active, active);
             const rs_node *nd = &s->nodes[f.node];
             if (nd->count > 0) {
-                leaf_intersect(s, nd, &r, f.mask, mt, any, active, st, &tf, &best);
+                leaf_intersect(s, nd->index, nd->count, &r, f.mask, mt, any, active, st, &tf, &best);
                 continue;
             }
             const rs_node *l = &s->nodes[nd->index], *rn = l + 1;

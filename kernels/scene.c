@@ -67,6 +67,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
 
     rs_scene *s = calloc(1, sizeof *s);
     if (!s) return RS_ERR_NO_MEMORY;
+    pthread_mutex_init(&s->wide_lock, NULL);
     size_t n = mesh->triangle_count, nv = mesh->vertex_count;
     rs_scene_info *info = &s->info;
     info->triangles = n;
@@ -74,7 +75,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
 
     rs_prim_bounds *pb = n ? malloc(n * sizeof *pb) : NULL;
     uint32_t *kept = n ? malloc(n * sizeof *kept) : NULL;
-    if (n && (!pb || !kept)) { free(pb); free(kept); free(s); return RS_ERR_NO_MEMORY; }
+    if (n && (!pb || !kept)) { free(pb); free(kept); rs_scene_destroy(s); return RS_ERR_NO_MEMORY; }
     size_t m = 0;
     for (size_t i = 0; i < n; i++) {
         size_t idx[3];
@@ -108,7 +109,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     int rc = rs_bvh_build(pb, m, &bp, &bvh);
     info->build_seconds = now_seconds() - t0;
     free(pb);
-    if (rc != 0) { free(kept); free(s); return RS_ERR_NO_MEMORY; }
+    if (rc != 0) { free(kept); rs_scene_destroy(s); return RS_ERR_NO_MEMORY; }
 
     s->tri_count = m;
     s->tri_verts = m ? malloc(9 * m * sizeof(float)) : NULL;
@@ -145,6 +146,8 @@ void rs_scene_destroy(rs_scene *s)
     free(s->nodes);
     free(s->tri_verts);
     free(s->tri_prim);
+    for (int k = 0; k < 3; k++) rs_wbvh_free(&s->wide[k]);
+    pthread_mutex_destroy(&s->wide_lock);
     free(s);
 }
 

@@ -2,8 +2,11 @@
 #ifndef RS_SCENE_H
 #define RS_SCENE_H
 
+#include <pthread.h>
+
 #include "raysift.h"
 #include "bvh.h"
+#include "bvh_wide.h"
 
 struct rs_scene {
     rs_node *nodes;      /* BVH, nodes[0] the root; NULL when no triangle was kept */
@@ -12,13 +15,23 @@ struct rs_scene {
     uint32_t *tri_prim;  /* caller's triangle index of each leaf-ordered triangle */
     size_t tri_count;    /* triangles kept in the BVH */
     rs_scene_info info;
+    /* wide trees of arity 4, 8, 16, built on first use (rs_scene_wide) */
+    pthread_mutex_t wide_lock;
+    rs_wbvh wide[3];
+    int wide_state[3]; /* 0 not built, 1 built, -1 out of memory (read under wide_lock) */
 };
+
+/* The scene's tree of arity n (4, 8 or 16), collapsed from the binary tree on first use
+   (thread-safe); NULL if it could not be built (memory) or the scene is empty. */
+const rs_wbvh *rs_scene_wide(const rs_scene *s, unsigned n);
 
 /* What a kernel needs to know from rs_options, resolved and validated by api.c. */
 typedef struct rs_trace_cfg {
     int isect;          /* rs_isect */
     int robust;         /* Ize bounds on/off */
     size_t stream_size; /* rays per stream (stream kernel) */
+    size_t single_below;    /* wide kernel: substreams smaller than this go one ray at a time */
+    const rs_wbvh *wide;    /* wide kernel: the tree of arity W */
 } rs_trace_cfg;
 
 /* Every kernel entry point: traces rays [begin, end), writing hits[begin, end); st is
@@ -42,6 +55,9 @@ RS_DECLARE_KERNELS(stream, 16)
 RS_DECLARE_KERNELS(packet, 4)
 RS_DECLARE_KERNELS(packet, 8)
 RS_DECLARE_KERNELS(packet, 16)
+RS_DECLARE_KERNELS(wide, 4)
+RS_DECLARE_KERNELS(wide, 8)
+RS_DECLARE_KERNELS(wide, 16)
 
 /* Writes the miss record. */
 static inline void rs_hit_miss(rs_hit *h)

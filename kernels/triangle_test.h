@@ -23,8 +23,8 @@ static inline float edge_exact(float a, float b, float c, float d)
  * vertices and is antisymmetric in them, so two triangles sharing an edge can never both
  * reject a ray through it. An edge function that rounds to exactly zero is recomputed in
  * double (only that one, so the value stays a function of its own edge). */
-static inline vmask tri_watertight(const vray *r, vfloat tfar, const float *p, vfloat *t_out,
-                                   vfloat *u_out, vfloat *v_out)
+static inline vmask tri_watertight_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out,
+                                     vfloat *u_out, vfloat *v_out)
 {
     vfloat a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
     vfloat b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
@@ -70,11 +70,11 @@ static inline vmask tri_watertight(const vray *r, vfloat tfar, const float *p, v
 /* Moller & Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997.
  * Each triangle rounds its own barycentrics, so a ray through a shared edge can be
  * rejected by both triangles (a hole). det == 0 (ray parallel to the plane) rejects. */
-static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float *p,
-                                        vfloat *t_out, vfloat *u_out, vfloat *v_out)
+static inline vmask tri_moller_trumbore_v(const vray *r, vfloat tfar, const vfloat *p,
+                                          vfloat *t_out, vfloat *u_out, vfloat *v_out)
 {
-    float e1x = p[3] - p[0], e1y = p[4] - p[1], e1z = p[5] - p[2];
-    float e2x = p[6] - p[0], e2y = p[7] - p[1], e2z = p[8] - p[2];
+    vfloat e1x = p[3] - p[0], e1y = p[4] - p[1], e1z = p[5] - p[2];
+    vfloat e2x = p[6] - p[0], e2y = p[7] - p[1], e2z = p[8] - p[2];
     vfloat px = r->dy * e2z - r->dz * e2y;
     vfloat py = r->dz * e2x - r->dx * e2z;
     vfloat pz = r->dx * e2y - r->dy * e2x;
@@ -95,6 +95,26 @@ static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float 
     *u_out = u;
     *v_out = v;
     return hit;
+}
+
+/* The uniform-triangle forms: one triangle p[0..9) (v0 v1 v2) against W rays. The _v forms
+   above take one triangle per lane (p[k] lane i = coordinate k of lane i's triangle), so
+   one ray broadcast into every lane meets W triangles; the arithmetic, and hence every
+   result, is the same for a given ray and triangle in either arrangement. */
+static inline vmask tri_watertight(const vray *r, vfloat tfar, const float *p, vfloat *t_out,
+                                   vfloat *u_out, vfloat *v_out)
+{
+    vfloat q[9];
+    for (int k = 0; k < 9; k++) q[k] = vsplat(p[k]);
+    return tri_watertight_v(r, tfar, q, t_out, u_out, v_out);
+}
+
+static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float *p,
+                                        vfloat *t_out, vfloat *u_out, vfloat *v_out)
+{
+    vfloat q[9];
+    for (int k = 0; k < 9; k++) q[k] = vsplat(p[k]);
+    return tri_moller_trumbore_v(r, tfar, q, t_out, u_out, v_out);
 }
 
 #endif /* RS_TRIANGLE_TEST_H */

@@ -14,6 +14,7 @@
  *     near FLT_MAX) and indices are dropped and counted while the rest works. */
 #include <float.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -29,14 +30,20 @@ typedef struct kconf {
     rs_kernel kernel;
     unsigned width;
     const char *name;
+    size_t single_below; /* wide kernel: 1 stream phase only, SIZE_MAX single rays only */
 } kconf;
 
-static const kconf kconfs[7] = {
-    { RS_KERNEL_SCALAR, 8, "scalar" },     { RS_KERNEL_STREAM, 4, "stream W=4" },
-    { RS_KERNEL_STREAM, 8, "stream W=8" }, { RS_KERNEL_STREAM, 16, "stream W=16" },
-    { RS_KERNEL_PACKET, 4, "packet W=4" }, { RS_KERNEL_PACKET, 8, "packet W=8" },
-    { RS_KERNEL_PACKET, 16, "packet W=16" },
+static const kconf kconfs[] = {
+    { RS_KERNEL_SCALAR, 8, "scalar", 0 },     { RS_KERNEL_STREAM, 4, "stream W=4", 0 },
+    { RS_KERNEL_STREAM, 8, "stream W=8", 0 }, { RS_KERNEL_STREAM, 16, "stream W=16", 0 },
+    { RS_KERNEL_PACKET, 4, "packet W=4", 0 }, { RS_KERNEL_PACKET, 8, "packet W=8", 0 },
+    { RS_KERNEL_PACKET, 16, "packet W=16", 0 },
+    { RS_KERNEL_WIDE, 4, "wide-stream W=4", 1 }, { RS_KERNEL_WIDE, 8, "wide-stream W=8", 1 },
+    { RS_KERNEL_WIDE, 16, "wide-stream W=16", 1 },
+    { RS_KERNEL_WIDE, 4, "wide-single W=4", SIZE_MAX }, { RS_KERNEL_WIDE, 8, "wide-single W=8", SIZE_MAX },
+    { RS_KERNEL_WIDE, 16, "wide-single W=16", SIZE_MAX },
 };
+#define NKCONF ((int)(sizeof kconfs / sizeof *kconfs))
 
 static rs_scene *build(const scene_data *sd)
 {
@@ -53,6 +60,7 @@ static size_t trace_misses(const rs_scene *s, const ray_buffer *rb, const kconf 
     rs_options_default(&o);
     o.kernel = k->kernel;
     o.width = k->width;
+    o.single_below = k->single_below;
     o.isect = isect;
     o.threads = 2;
     o.stream_size = 4096;
@@ -69,7 +77,7 @@ static void holes(const char *what, const scene_data *sd, const ray_buffer *rb)
     rs_scene *s = build(sd);
     rs_hit *h = malloc(rb->count * sizeof *h);
     size_t total = 0, anyd = 0;
-    for (int k = 0; k < 7; k++) {
+    for (int k = 0; k < NKCONF; k++) {
         size_t m = trace_misses(s, rb, &kconfs[k], RS_ISECT_WATERTIGHT, 0, h);
         total += m;
         if (m) diag("%s: %s watertight: %zu holes", what, kconfs[k].name, m);
@@ -188,12 +196,13 @@ static void degenerate(void)
     rs_rays rr = ray_buffer_view(&rb);
     exact_ref_classify(ref, &rr, N, er);
     rs_hit h[N];
-    for (int k = 0; k < 7; k++)
+    for (int k = 0; k < NKCONF; k++)
         for (int isect = 0; isect < 2; isect++) {
             rs_options o;
             rs_options_default(&o);
             o.kernel = kconfs[k].kernel;
             o.width = kconfs[k].width;
+            o.single_below = kconfs[k].single_below;
             o.isect = (rs_isect)isect;
             rs_trace_closest(s, &rr, N, h, &o);
             size_t bad = 0, nonfinite = 0, dead = 0, inplane = 0;
@@ -228,11 +237,12 @@ static void bounds_and_scaling(void)
     enum { N = 64 };
     float ox[N], oy[N], oz[N], dx[N], dy[N], dz[N], tn[N], tf[N];
     const float scales[4] = { 1.0f, 1e-20f, 1e20f, 0x1p-99f };
-    for (int k = 0; k < 7; k++) {
+    for (int k = 0; k < NKCONF; k++) {
         rs_options o;
         rs_options_default(&o);
         o.kernel = kconfs[k].kernel;
         o.width = kconfs[k].width;
+        o.single_below = kconfs[k].single_below;
         for (int i = 0; i < N; i++) {
             float sc = scales[i % 4];
             ox[i] = 0.5f + 0.01f * (float)(i % 16); oy[i] = 0.7f + 0.03f * (float)(i % 7); oz[i] = 3;
@@ -280,12 +290,13 @@ static void secondary(void)
         raygen_diffuse(s, &sd, &cam, 4, &dr, &src);
         rs_hit *h = malloc((dr.count ? dr.count : 1) * sizeof *h);
         size_t self = 0;
-        for (int k = 0; k < 7; k++) {
+        for (int k = 0; k < NKCONF; k++) {
             rs_rays rr = ray_buffer_view(&dr);
             rs_options o;
             rs_options_default(&o);
             o.kernel = kconfs[k].kernel;
             o.width = kconfs[k].width;
+            o.single_below = kconfs[k].single_below;
             rs_trace_closest(s, &rr, dr.count, h, &o);
             for (size_t i = 0; i < dr.count; i++) self += h[i].prim == src[i];
         }
@@ -321,13 +332,14 @@ static void invalid_cost(void)
     }
     rs_rays rr = ray_buffer_view(&rb);
     rs_hit *h = malloc(N * sizeof *h);
-    for (int k = 0; k < 7; k++) {
+    for (int k = 0; k < NKCONF; k++) {
         rs_stats st;
         memset(&st, 0, sizeof st);
         rs_options o;
         rs_options_default(&o);
         o.kernel = kconfs[k].kernel;
         o.width = kconfs[k].width;
+        o.single_below = kconfs[k].single_below;
         o.stats = &st;
         rs_trace_closest(s, &rr, N, h, &o);
         size_t good = 0;

@@ -18,8 +18,9 @@
 #include "tap.h"
 #include "testutil.h"
 
-static const rs_kernel kinds[2] = { RS_KERNEL_STREAM, RS_KERNEL_PACKET };
-static const char *kind_names[2] = { "stream", "packet" };
+/* the SIMD configurations of testutil.h (every kind but the scalar reference) */
+#define NKINDS (TEST_KINDS - 1)
+#define kind_names_k test_kind_name(k + 1)
 static const unsigned widths[3] = { 4, 8, 16 };
 
 typedef struct verdict {
@@ -87,11 +88,9 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
                        (float[]){ rb->dir_x[perm[i]], rb->dir_y[perm[i]], rb->dir_z[perm[i]] }, rb->tnear[perm[i]], rb->tfar[perm[i]]);
     rs_rays prays = ray_buffer_view(&pb);
     rs_hit *hp = malloc(n * sizeof *hp), *hq = malloc(n * sizeof *hq);
-    for (int k = 0; k < 2; k++)
+    for (int k = 0; k < NKINDS; k++)
         for (int wi = 0; wi < 3; wi++) {
-            rs_options_default(&o);
-            o.kernel = kinds[k];
-            o.width = widths[wi];
+            test_kind_options(&o, k + 1, widths[wi]);
             o.threads = 2;
             o.stream_size = 16384;
             rs_stats st;
@@ -99,20 +98,20 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
             rs_trace_closest(s, &rays, n, h, &o);
             verdict v = compare(ref, h, er, n);
             ok(v.bad == 0, "%s %s %s W=%u: records equal the scalar reference's (%zu differ; %zu ties, %zu ambiguous edge rays)",
-               scene, kind, kind_names[k], widths[wi], v.bad, v.ties, v.ambiguous_diff);
+               scene, kind, kind_names_k, widths[wi], v.bad, v.ties, v.ambiguous_diff);
             o.stats = &st;
             rs_trace_closest(s, &rays, n, hq, &o);
             ok(memcmp(h, hq, n * sizeof *h) == 0 && st.rays == n, "%s %s %s W=%u: the counting variant gives the same records",
-               scene, kind, kind_names[k], widths[wi]);
+               scene, kind, kind_names_k, widths[wi]);
             o.stats = NULL;
             rs_trace_any(s, &rays, n, ha, &o);
             ok(hitmiss_diff(ref, ha, n) == 0, "%s %s %s W=%u: any-hit agrees with closest-hit on hit/miss", scene, kind,
-               kind_names[k], widths[wi]);
+               kind_names_k, widths[wi]);
             rs_trace_closest(s, &prays, n, hp, &o);
             for (size_t i = 0; i < n; i++) hq[perm[i]] = hp[i];
             v = compare(ref, hq, er, n);
             ok(v.bad == 0, "%s %s %s W=%u: every ray gives the same record at a random position (%zu differ)", scene, kind,
-               kind_names[k], widths[wi], v.bad);
+               kind_names_k, widths[wi], v.bad);
         }
     free(perm);
     free(hp);
@@ -139,10 +138,8 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
         size_t bad = 0, ran = 0;
         for (int li = 0; li < 5; li++) {
             size_t n = lens[li] < nmax ? lens[li] : nmax;
-            for (int k = 0; k < 2; k++) {
-                rs_options_default(&o);
-                o.kernel = kinds[k];
-                o.width = w;
+            for (int k = 0; k < NKINDS; k++) {
+                test_kind_options(&o, k + 1, w);
                 o.stream_size = n;
                 rs_trace_closest(s, &rays, n, h, &o);
                 for (size_t i = 0; i < n; i++)
@@ -151,7 +148,7 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
                 ran++;
             }
         }
-        ok(bad == 0, "%s W=%u: streams and packets of 1, W-1, W+1, 1000, 65536 rays match the reference (%zu runs, %zu differ)",
+        ok(bad == 0, "%s W=%u: streams, wide streams and packets of 1, W-1, W+1, 1000, 65536 rays match the reference (%zu runs, %zu differ)",
            scene, w, ran, bad);
     }
     free(ref);

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "tap.h"
+#include "testutil.h"
 #include "raysift.h"
 
 static rs_scene *one_triangle(void)
@@ -34,15 +35,11 @@ static rs_hit trace1(const rs_scene *s, float ox, float oy, float oz, float dx, 
     o.kernel = RS_KERNEL_SCALAR;
     rs_trace_closest(s, &r, 1, &h, &o);
     *modes_agree = 1;
-    const rs_kernel kinds[3] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET };
-    const unsigned widths[3] = { 4, 8, 16 };
-    for (int kk = 0; kk < 3; kk++)
+    for (int kk = 0; kk < TEST_KINDS; kk++)
         for (int wi = 0; wi < 3; wi++)
             for (int isect = 0; isect < 2; isect++)
                 for (int rob = 0; rob < 2; rob++) {
-                    rs_options_default(&o);
-                    o.kernel = kinds[kk];
-                    o.width = widths[wi];
+                    test_kind_options(&o, kk, 4u << wi);
                     o.isect = (rs_isect)isect;
                     o.robust_bounds = rob;
                     rs_trace_closest(s, &r, 1, &g, &o);
@@ -111,13 +108,11 @@ int main(void)
     rs_rays r = { ox, oy, oz, dx, dy, dz, tn, tf };
     rs_hit hs[N];
     int good = 1, traced = 1;
-    for (int kk = 0; kk < 3; kk++)
+    for (int kk = 0; kk < TEST_KINDS; kk++)
         for (unsigned w = 4; w <= 16; w *= 2)
             for (int any = 0; any < 2; any++) {
                 rs_options ko;
-                rs_options_default(&ko);
-                ko.kernel = kk == 0 ? RS_KERNEL_SCALAR : kk == 1 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
-                ko.width = w;
+                test_kind_options(&ko, kk, w);
                 traced &= (any ? rs_trace_any(s, &r, N, hs, &ko) : rs_trace_closest(s, &r, N, hs, &ko)) == RS_OK;
                 for (int i = 0; i < N; i++) {
                     int valid = i == 0 || i == 11;
@@ -177,11 +172,9 @@ int main(void)
             rs_hit hh;
             rays++;
             for (int m = 0; m < 2; m++)
-                for (int kk = 0; kk < 3; kk++) {
-                    rs_options_default(&o);
+                for (int kk = 0; kk < TEST_KINDS; kk++) {
+                    test_kind_options(&o, kk, 16);
                     o.isect = (rs_isect)m;
-                    o.kernel = kk == 0 ? RS_KERNEL_SCALAR : kk == 1 ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
-                    o.width = 16;
                     rs_trace_closest(s, &rr, 1, &hh, &o);
                     holes[m] += hh.prim == RS_INVALID;
                 }

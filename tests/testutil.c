@@ -2,6 +2,7 @@
 #include "testutil.h"
 
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -107,4 +108,21 @@ int tu_fast(void)
 {
     const char *e = getenv("RAYSIFT_FAST");
     return e && *e && strcmp(e, "0") != 0;
+}
+
+void test_kind_options(rs_options *o, int kind, unsigned w)
+{
+    static const rs_kernel k[TEST_KINDS] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET,
+                                             RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE };
+    static const size_t sb[TEST_KINDS] = { 0, 0, 0, 1, SIZE_MAX, 0 };
+    rs_options_default(o);
+    o->kernel = k[kind];
+    o->width = w;
+    o->single_below = sb[kind];
+}
+
+const char *test_kind_name(int kind)
+{
+    static const char *const n[TEST_KINDS] = { "scalar", "stream", "packet", "wide-stream", "wide-single", "wide" };
+    return kind >= 0 && kind < TEST_KINDS ? n[kind] : "?";
 }

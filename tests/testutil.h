@@ -26,4 +26,13 @@ int tu_load(const char *arg, scene_data *sd, rs_scene **s);
 /* 1 when RAYSIFT_FAST is set (sanitizer runs): smaller workloads. */
 int tu_fast(void);
 
+/* Every kernel configuration the tests run, by index 0..TEST_KINDS-1: scalar, stream,
+   packet, wide (stream phase only: single_below = 1), wide (single-ray phase only:
+   single_below = SIZE_MAX), wide (default threshold). */
+#define TEST_KINDS 6
+/* Default options with configuration kind at width w. */
+void test_kind_options(rs_options *o, int kind, unsigned w);
+/* A short name of configuration kind ("wide-single" ...). */
+const char *test_kind_name(int kind);
+
 #endif /* RS_TESTUTIL_H */

@@ -38,13 +38,16 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     rs_rays r = { c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7] };
     rs_hit *h = malloc(n * sizeof *h), *g = malloc(n * sizeof *g);
-    const rs_kernel kinds[3] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET };
-    for (int k = 0; k < 3; k++)
+    const rs_kernel kinds[6] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET,
+                                 RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE };
+    const size_t single[6] = { 0, 0, 0, 1, SIZE_MAX, 0 };
+    for (int k = 0; k < 6; k++)
         for (unsigned w = 4; w <= 16; w *= 2) {
             rs_options o;
             rs_options_default(&o);
             o.kernel = kinds[k];
             o.width = w;
+            o.single_below = single[k];
             o.stream_size = 1 + (size % 97);
             o.isect = (size & 1) ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
             o.robust_bounds = (size & 2) == 0;

@@ -1,0 +1,103 @@
+/* Collapse of the binary BVH into wide nodes (see bvh_wide.h). */
+#include "bvh_wide.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static float half_area(const rs_node *n)
+{
+    float dx = n->bmax[0] - n->bmin[0], dy = n->bmax[1] - n->bmin[1], dz = n->bmax[2] - n->bmin[2];
+    return dx * dy + dy * dz + dz * dx;
+}
+
+/* Writes slot k of the arity-n node at w: box and child reference. */
+static void set_slot(uint32_t *w, unsigned n, unsigned k, const rs_node *b, uint32_t child, uint32_t count)
+{
+    float *f = (float *)w;
+    for (int a = 0; a < 3; a++) {
+        f[a * n + k] = b->bmin[a];
+        f[(3 + a) * n + k] = b->bmax[a];
+    }
+    w[6 * n + k] = child;
+    w[7 * n + k] = count;
+}
+
+static void clear_node(uint32_t *w, unsigned n)
+{
+    float *f = (float *)w;
+    for (unsigned k = 0; k < n; k++) {
+        for (int a = 0; a < 3; a++) {
+            f[a * n + k] = INFINITY;
+            f[(3 + a) * n + k] = -INFINITY;
+        }
+        w[6 * n + k] = 0;
+        w[7 * n + k] = 0;
+    }
+}
+
+int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out)
+{
+    memset(out, 0, sizeof *out);
+    if (n != 4 && n != 8 && n != 16) return -1;
+    if (!nodes || node_count == 0) return 0;
+    const size_t words = RS_WNODE_WORDS(n);
+    /* every wide node but the root stands for a distinct binary inner node */
+    size_t cap = node_count / 2 + 2;
+    size_t bytes = cap * words * sizeof(uint32_t);
+    uint32_t *w = aligned_alloc(64, (bytes + 63) / 64 * 64);
+    /* pending (binary node, wide node) pairs; at most one per wide node */
+    uint32_t *todo = malloc(2 * cap * sizeof(uint32_t));
+    if (!w || !todo) { free(w); free(todo); return -1; }
+    size_t used = 1, ntodo = 0;
+    todo[ntodo++] = 0;
+    todo[ntodo++] = 0;
+    while (ntodo > 0) {
+        uint32_t wi = todo[--ntodo], bi = todo[--ntodo];
+        const rs_node *b = &nodes[bi];
+        uint32_t slot[16];
+        unsigned k = 0;
+        if (b->count > 0) {
+            slot[k++] = bi; /* a root that is a leaf */
+        } else {
+            slot[k++] = b->index;
+            slot[k++] = b->index + 1;
+        }
+        while (k < n) {
+            int best = -1;
+            float best_area = -1.0f;
+            for (unsigned j = 0; j < k; j++) {
+                const rs_node *c = &nodes[slot[j]];
+                if (c->count == 0 && half_area(c) > best_area) { best = (int)j; best_area = half_area(c); }
+            }
+            if (best < 0) break;
+            uint32_t c = nodes[slot[best]].index;
+            slot[best] = c;
+            slot[k++] = c + 1;
+        }
+        uint32_t *wn = w + (size_t)wi * words;
+        clear_node(wn, n);
+        for (unsigned j = 0; j < k; j++) {
+            const rs_node *c = &nodes[slot[j]];
+            if (c->count > 0) {
+                set_slot(wn, n, j, c, c->index, c->count);
+            } else {
+                uint32_t nw = (uint32_t)used++;
+                set_slot(wn, n, j, c, nw, 0);
+                todo[ntodo++] = slot[j];
+                todo[ntodo++] = nw;
+            }
+        }
+    }
+    free(todo);
+    out->nodes = w;
+    out->node_count = used;
+    out->arity = n;
+    return 0;
+}
+
+void rs_wbvh_free(rs_wbvh *w)
+{
+    free(w->nodes);
+    memset(w, 0, sizeof *w);
+}

@@ -1,0 +1,46 @@
+/* Wide BVH: the binary tree (bvh.h) collapsed into nodes of N = 4, 8 or 16 children, stored
+ * as structure of arrays so that one N-wide SIMD operation tests one ray against every
+ * child box (Wald, Benthin & Boulos, "Getting Rid of Packets", IRT 2008; Dammertz et al.,
+ * "Shallow Bounding Volume Hierarchies", EGSR 2008), and so that a stream of rays can be
+ * filtered into N child substreams in one pass (Tsakok, "Faster Incoherent Rays:
+ * Multi-BVH Ray Stream Tracing", HPG 2009).
+ *
+ * A node of arity N is 8N 32-bit words:
+ *   lo[3][N], hi[3][N]  child boxes (float), axis-major: lo[0] holds the N min-x values
+ *   child[N]            inner child: index of its node; leaf child: first triangle
+ *   count[N]            0 for an inner child, 1..255 triangles for a leaf child
+ * Unused slots have the empty box lo = +inf, hi = -inf (no ray meets it: both slab
+ * distances are infinite with opposite order) and count 0. Node 0 is the root; the
+ * triangles are the scene's leaf-ordered arrays, so a leaf child is exactly a leaf of the
+ * binary tree and every kernel sees the same triangles in the same leaves.
+ *
+ * Collapse (Wald et al. 2008): starting from a binary node's two children, the inner child
+ * of largest surface area is replaced by its two children until N slots are filled or
+ * only leaves remain; each remaining inner child becomes a wide node. Depth never exceeds
+ * the binary depth (RS_BVH_MAX_DEPTH).
+ */
+#ifndef RS_BVH_WIDE_H
+#define RS_BVH_WIDE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "bvh.h"
+
+/* 32-bit words per node of arity n. */
+#define RS_WNODE_WORDS(n) (8 * (size_t)(n))
+
+typedef struct rs_wbvh {
+    uint32_t *nodes;     /* node_count * RS_WNODE_WORDS(arity) words, 64-byte aligned */
+    size_t node_count;
+    unsigned arity;
+} rs_wbvh;
+
+/* Collapses the binary tree nodes[0..node_count) into arity-n nodes (n = 4, 8 or 16).
+   Returns 0, or -1 if memory ran out (out then holds nothing to free). */
+int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out);
+
+/* Frees what rs_wbvh_build allocated (safe on a zeroed rs_wbvh). */
+void rs_wbvh_free(rs_wbvh *w);
+
+#endif /* RS_BVH_WIDE_H */

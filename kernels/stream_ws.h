@@ -1,0 +1,181 @@
+/* What every stream kernel (stream.c: binary tree; wide.c: wide tree) shares: the
+ * workspace a stream is set up into, the leaf test of a substream, writing the hits, and
+ * the loop over the streams of a call.
+ *
+ * Memory: one workspace per call (per thread): the rays (a 32-byte record per ray with
+ * everything a box test gathers, so a lane's gathers hit one cache line: +20 % at W = 8
+ * against pure structure of arrays, measured on conference diffuse rays), and a pool of
+ * substreams (ray indices), allocated once with room for 4 streams and grown
+ * geometrically if a deep walk ever needs more (never per node).
+ */
+#ifndef RS_STREAM_WS_H
+#define RS_STREAM_WS_H
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "leaf.h"
+#include "scene.h"
+#include "stats.h"
+
+/* Ray storage of one stream (scaled parametrisation, see ray.h): what the box tests and
+ * the leaves always need as one record per ray, the rest as structure of arrays. */
+typedef struct stream_ws {
+    float *dx, *dy, *dz, *oix, *oiy, *oiz;
+    float *sx, *sy, *sz, *tscale, *ht, *hu, *hv;
+    int32_t *kpack, *prim; /* kpack: kx | ky << 2 | kz << 4 (one gather instead of three) */
+    float *rec;    /* per ray, one 32-byte record: ox oy oz tnear ix iy iz tfar (what every
+                      box test gathers, in one cache line per ray) */
+    float *block;  /* one allocation behind every array above */
+    int32_t *pool; /* substreams */
+    size_t pool_cap, cap;
+} stream_ws;
+
+static int ws_init(stream_ws *w, size_t cap)
+{
+    const size_t stride = cap + RS_W;
+    w->cap = cap;
+    w->block = malloc(23 * stride * sizeof(float));
+    w->pool_cap = 4 * stride;
+    w->pool = malloc(w->pool_cap * sizeof(int32_t));
+    if (!w->block || !w->pool) return -1;
+    float **f[13] = { &w->dx, &w->dy, &w->dz, &w->oix, &w->oiy, &w->oiz, &w->sx, &w->sy, &w->sz,
+                      &w->tscale, &w->ht, &w->hu, &w->hv };
+    for (int k = 0; k < 13; k++) *f[k] = w->block + (size_t)k * stride;
+    int32_t **g[2] = { &w->kpack, &w->prim };
+    for (int k = 0; k < 2; k++) *g[k] = (int32_t *)(w->block + (size_t)(13 + k) * stride);
+    w->rec = w->block + 15 * stride; /* 8 floats per ray */
+    return 0;
+}
+
+static void ws_free(stream_ws *w)
+{
+    free(w->block);
+    free(w->pool);
+}
+
+/* Makes room for need more pool entries (plus slack) above top. */
+static int pool_reserve(stream_ws *w, size_t top, size_t need)
+{
+    if (top + need + RS_W <= w->pool_cap) return 0;
+    size_t c = w->pool_cap;
+    while (top + need + RS_W > c) c *= 2;
+    int32_t *p = realloc(w->pool, c * sizeof(int32_t));
+    if (!p) return -1;
+    w->pool = p;
+    w->pool_cap = c;
+    return 0;
+}
+
+/* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
+   indices are written to idx (in order). */
+static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
+{
+    size_t k = 0;
+    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vray r;
+        vmask ok = ray_load_group(src, b + i, m, &r);
+        vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
+        vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
+        vstore(w->sx + i, r.sx); vstore(w->sy + i, r.sy); vstore(w->sz + i, r.sz);
+        vstorei(w->kpack + i, r.kx | (r.ky << 2) | (r.kz << 4));
+        vstore(w->tscale + i, r.tscale);
+        for (int l = 0; l < RS_W; l++) {
+            float *q = w->rec + 8 * (i + (size_t)l);
+            q[0] = r.ox[l]; q[1] = r.oy[l]; q[2] = r.oz[l]; q[3] = r.tnear[l];
+            q[4] = r.ix[l]; q[5] = r.iy[l]; q[6] = r.iz[l]; q[7] = r.tfar[l];
+        }
+        vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
+        k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
+    }
+    return k;
+}
+
+/* Tests the substream in[0..n), W rays at a time, against the leaf's triangles
+   [first, first + count), updating the rays' tfar and hit records. */
+static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint32_t count,
+                           const int32_t *in, size_t n, int mt, int any, rs_stats *st)
+{
+    const vint iota = viota();
+    (void)st;
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vmask lanes = iota < m;
+        vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
+        vray r;
+        memset(&r, 0, sizeof r); /* fields the chosen test does not read stay defined */
+        vint i8 = idx << 3;
+        r.ox = vgather(w->rec, i8); r.oy = vgather(w->rec + 1, i8); r.oz = vgather(w->rec + 2, i8);
+        r.tnear = vgather(w->rec + 3, i8);
+        if (mt) {
+            r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
+        } else {
+            r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
+            vint kp = vgatheri(w->kpack, idx);
+            r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+        }
+        vfloat tf = vgather(w->rec + 7, i8);
+        leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
+        vmask hitany = leaf_intersect(s, first, count, &r, lanes, mt, any, m, st, &tf, &best);
+        unsigned bits = vmovemask(hitany);
+        while (bits) {
+            int l = __builtin_ctz(bits);
+            bits &= bits - 1;
+            int32_t j = idx[l];
+            w->rec[8 * (size_t)j + 7] = tf[l];
+            w->ht[j] = best.t[l];
+            w->hu[j] = best.u[l];
+            w->hv[j] = best.v[l];
+            w->prim[j] = best.prim[l];
+        }
+    }
+}
+
+/* Writes the hits of rays [b, b+n) from the workspace. */
+static void stream_write_hits(const stream_ws *w, size_t b, size_t n, rs_hit *hits)
+{
+    for (size_t i = 0; i < n; i++) {
+        rs_hit *h = &hits[b + i];
+        if (w->prim[i] == (int32_t)RS_INVALID) {
+            rs_hit_miss(h);
+        } else {
+            h->t = w->ht[i] * w->tscale[i];
+            h->u = w->hu[i];
+            h->v = w->hv[i];
+            h->prim = (uint32_t)w->prim[i];
+        }
+    }
+}
+
+/* Traces the stream of rays [b, b+n) (set up into w by the callee); 0, or -1 if memory
+   ran out. */
+typedef int (*stream_trace_fn)(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b,
+                               size_t n, rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st);
+
+/* Runs the streams of [begin, end); on allocation failure falls back to the scalar
+   reference kernel for the rest (same answers, no crash). */
+static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                        rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st,
+                        stream_trace_fn trace_stream)
+{
+    size_t ss = cfg->stream_size ? cfg->stream_size : 65536;
+    if (ss > end - begin) ss = end - begin;
+    stream_ws w;
+    int ok = ss > 0 && ws_init(&w, ss) == 0;
+    size_t b = begin;
+    while (ok && b < end) {
+        size_t n = end - b < ss ? end - b : ss;
+        if (trace_stream(&w, s, rays, b, n, hits, cfg, any, st) != 0) break;
+        RS_COUNT(st, rays, n);
+        b += n;
+    }
+    if (ss > 0) ws_free(&w);
+    if (b < end) {
+        if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
+        else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
+    }
+}
+
+#endif /* RS_STREAM_WS_H */

@@ -1,0 +1,317 @@
+/* Stream filtering over a wide tree, with single-ray traversal for small substreams;
+ * compiled once per width W (4, 8, 16), where W is both the number of rays a stream filter
+ * tests at once and the arity of the tree (bvh_wide.h), and once more with the counters.
+ *
+ * Stream phase (Tsakok, "Faster Incoherent Rays: Multi-BVH Ray Stream Tracing", HPG 2009):
+ * a node's substream is read W rays at a time; each group's ray data is gathered once and
+ * tested against every child box of the node, and the survivors of each child are
+ * compacted into that child's substream. One gather serves up to W box tests, where the
+ * binary stream kernel gathers once per child visit. Children are then visited in order
+ * of their survivors' mean entry distance (nearest first), so closer hits shrink tfar
+ * before farther children are filtered.
+ *
+ * Single-ray phase (Benthin, Wald, Woop, Ernst & Mark, "Combining Single and Packet-Ray
+ * Tracing for Arbitrary Ray Distributions on the Intel MIC Architecture", TVCG 2012): a
+ * substream with fewer than cfg->single_below rays is finished one ray at a time, from
+ * the node where it stands: the ray meets all W children in one W-wide test, hit children
+ * are visited nearest first with a per-ray stack, and a leaf's triangles are tested W at
+ * a time against the one ray (one triangle per lane).
+ *
+ * Both phases use the same box formula (box_test_planes) and the same triangle
+ * arithmetic as every other kernel, so a ray's result for a given box or triangle never
+ * depends on the phase or the lane it was computed in.
+ */
+#include "box_test.h"
+#include "stream_ws.h"
+
+/* Node k of the tree: see bvh_wide.h for the layout. */
+static inline const uint32_t *wnode(const rs_wbvh *t, uint32_t k)
+{
+    return t->nodes + (size_t)k * RS_WNODE_WORDS(RS_W);
+}
+
+/* A child reference: inner node (count 0) or leaf triangles [first, first + count). */
+typedef struct wref {
+    uint32_t child, count;
+} wref;
+
+/* ---- single-ray phase ------------------------------------------------------------- */
+
+/* One ray of the workspace, prepared for both arrangements: scalars for the box test of
+   W children, and the ray broadcast into every lane for W triangles. */
+typedef struct one_ray {
+    float ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear;
+    vray v;
+} one_ray;
+
+static inline void load_one(const stream_ws *w, int32_t j, int mt, one_ray *r)
+{
+    const float *q = w->rec + 8 * (size_t)j;
+    r->ox = q[0]; r->oy = q[1]; r->oz = q[2]; r->tnear = q[3];
+    r->ix = q[4]; r->iy = q[5]; r->iz = q[6];
+    r->oix = w->oix[j]; r->oiy = w->oiy[j]; r->oiz = w->oiz[j];
+    memset(&r->v, 0, sizeof r->v);
+    r->v.ox = vsplat(r->ox); r->v.oy = vsplat(r->oy); r->v.oz = vsplat(r->oz);
+    r->v.tnear = vsplat(r->tnear);
+    if (mt) {
+        r->v.dx = vsplat(w->dx[j]); r->v.dy = vsplat(w->dy[j]); r->v.dz = vsplat(w->dz[j]);
+    } else {
+        r->v.sx = vsplat(w->sx[j]); r->v.sy = vsplat(w->sy[j]); r->v.sz = vsplat(w->sz[j]);
+        int32_t kp = w->kpack[j];
+        r->v.kx = vspliti(kp & 3); r->v.ky = vspliti((kp >> 2) & 3); r->v.kz = vspliti((kp >> 4) & 3);
+    }
+}
+
+/* The ray against the W children of node nd: hit mask and entry distances. */
+static inline unsigned children_one(const one_ray *r, const uint32_t *nd, float tfar, int robust,
+                                    vfloat *te)
+{
+    const float *f = (const float *)nd;
+    /* near planes by the sign of the inverse direction (uniform for one ray) */
+    const float *lx = f + (r->ix < 0.0f ? 3 : 0) * RS_W, *hx = f + (r->ix < 0.0f ? 0 : 3) * RS_W;
+    const float *ly = f + (r->iy < 0.0f ? 4 : 1) * RS_W, *hy = f + (r->iy < 0.0f ? 1 : 4) * RS_W;
+    const float *lz = f + (r->iz < 0.0f ? 5 : 2) * RS_W, *hz = f + (r->iz < 0.0f ? 2 : 5) * RS_W;
+    vmask hit = box_test_planes(vsplat(r->ox), vsplat(r->oy), vsplat(r->oz), vsplat(r->ix),
+                                vsplat(r->iy), vsplat(r->iz), vsplat(r->oix), vsplat(r->oiy),
+                                vsplat(r->oiz), vsplat(r->tnear), vsplat(tfar), vload(lx), vload(hx),
+                                vload(ly), vload(hy), vload(lz), vload(hz), robust, te);
+    return vmovemask(hit);
+}
+
+/* The ray against the leaf's triangles, W per operation (one per lane). Updates *tfar and
+   the best hit; returns 1 if a triangle was hit. */
+static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int any, float *tfar,
+                    float *bt, float *bu, float *bv, int32_t *bp, rs_stats *st)
+{
+    const vint iota = viota();
+    int found = 0;
+    (void)st;
+    for (uint32_t b = 0; b < leaf.count; b += RS_W) {
+        uint32_t m = leaf.count - b < RS_W ? leaf.count - b : RS_W;
+        vmask lanes = iota < (int32_t)m;
+        /* lanes past the leaf repeat its first triangle and are masked off */
+        vint tri = vseli(lanes, iota, vspliti(0)) + (int32_t)(leaf.child + b);
+        vint base = tri * 9;
+        vfloat p[9];
+        for (int k = 0; k < 9; k++) p[k] = vgather(s->tri_verts + k, base);
+        vfloat t = vsplat(0.0f), u = t, v = t;
+        vfloat tf = vsplat(*tfar);
+        vmask h = (mt ? tri_moller_trumbore_v(&r->v, tf, p, &t, &u, &v)
+                      : tri_watertight_v(&r->v, tf, p, &t, &u, &v)) & lanes;
+        RS_COUNT(st, tri_ops, 1);
+        RS_COUNT(st, tri_issued, RS_W);
+        RS_COUNT(st, tri_active, m);
+        unsigned bits = vmovemask(h);
+        if (!bits) continue;
+        /* the nearest lane; at equal t the later triangle, as the one-triangle-at-a-time
+           loops do (each accepts t <= tfar) */
+        int l = -1;
+        while (bits) {
+            int i = __builtin_ctz(bits);
+            bits &= bits - 1;
+            if (l < 0 || t[i] <= t[l]) l = i;
+        }
+        *tfar = any ? -__builtin_inff() : t[l];
+        *bt = t[l]; *bu = u[l]; *bv = v[l];
+        *bp = (int32_t)s->tri_prim[leaf.child + b + (uint32_t)l];
+        found = 1;
+        if (any) return 1;
+    }
+    return found;
+}
+
+/* Finishes ray j from the subtree at ref: per-ray stack, children nearest first. */
+static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t j, wref ref,
+                      int robust, int mt, int any, rs_stats *st)
+{
+    one_ray r;
+    (void)st;
+    load_one(w, j, mt, &r);
+    float tfar = w->rec[8 * (size_t)j + 7];
+    float bt = 0.0f, bu = 0.0f, bv = 0.0f;
+    int32_t bp = (int32_t)RS_INVALID;
+    int found = 0;
+    /* each level of the tree leaves at most W - 1 entries behind */
+    struct { wref ref; float t; } stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
+    int sp = 0;
+    stack[sp].ref = ref;
+    stack[sp++].t = -__builtin_inff();
+    while (sp > 0) {
+        sp--;
+        /* a nearer hit was found since it was pushed: the entry is past tfar, enlarged as
+           the box test enlarges it (box_test.h), so a hit exactly at tfar on the box's face
+           is never culled */
+        float cull = robust ? tfar * (tfar >= 0.0f ? RS_FAR_UP : RS_FAR_DOWN) : tfar;
+        if (stack[sp].t > cull) continue;
+        wref e = stack[sp].ref;
+        RS_COUNT(st, nodes_active, 1);
+        if (e.count > 0) {
+            found |= leaf_one(s, &r, e, mt, any, &tfar, &bt, &bu, &bv, &bp, st);
+            if (any && found) break;
+            continue;
+        }
+        const uint32_t *nd = wnode(t, e.child);
+        vfloat te;
+        unsigned bits = children_one(&r, nd, tfar, robust, &te);
+        RS_COUNT(st, box_ops, 1);
+        RS_COUNT(st, box_issued, RS_W);
+        RS_COUNT(st, box_active, 1);
+        /* push the hit children, then sort the new entries so the nearest is on top */
+        int first = sp;
+        while (bits) {
+            int i = __builtin_ctz(bits);
+            bits &= bits - 1;
+            float ti = te[i];
+            int k = sp++;
+            while (k > first && stack[k - 1].t < ti) { stack[k] = stack[k - 1]; k--; }
+            stack[k].ref.child = nd[6 * RS_W + i];
+            stack[k].ref.count = nd[7 * RS_W + i];
+            stack[k].t = ti;
+        }
+    }
+    if (found) {
+        w->rec[8 * (size_t)j + 7] = tfar;
+        w->ht[j] = bt; w->hu[j] = bu; w->hv[j] = bv;
+        w->prim[j] = bp;
+    }
+}
+
+/* ---- stream phase ----------------------------------------------------------------- */
+
+/* Number of used child slots (unused ones have lo > hi and come last). */
+static inline int children_used(const uint32_t *nd)
+{
+    const float *f = (const float *)nd;
+    int k = 0;
+    while (k < RS_W && f[k] <= f[3 * RS_W + k]) k++;
+    return k;
+}
+
+/* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
+   (stride >= n + RS_W), their count to cnt[c] and their summed entry distance to tsum[c]. */
+static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, const int32_t *in,
+                            size_t n, int32_t *out, size_t stride, size_t *cnt, float *tsum,
+                            int robust, rs_stats *st)
+{
+    const float *f = (const float *)nd;
+    const vint iota = viota();
+    vfloat acc[RS_W];
+    (void)st;
+    for (int c = 0; c < nc; c++) { cnt[c] = 0; acc[c] = vsplat(0.0f); }
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vmask lanes = iota < m;
+        vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
+        vint i8 = idx << 3;
+        vfloat ix = vgather(w->rec + 4, i8), iy = vgather(w->rec + 5, i8), iz = vgather(w->rec + 6, i8);
+        vfloat tnear = vgather(w->rec + 3, i8), tfar = vgather(w->rec + 7, i8);
+        vfloat ox, oy, oz, oix, oiy, oiz;
+        if (robust) {
+            ox = vgather(w->rec, i8); oy = vgather(w->rec + 1, i8); oz = vgather(w->rec + 2, i8);
+            oix = oiy = oiz = vsplat(0.0f);
+        } else {
+            oix = vgather(w->oix, idx); oiy = vgather(w->oiy, idx); oiz = vgather(w->oiz, idx);
+            ox = oy = oz = vsplat(0.0f);
+        }
+        vmask nx = ix < 0.0f, ny = iy < 0.0f, nz = iz < 0.0f;
+        for (int c = 0; c < nc; c++) {
+            vfloat bx0 = vsplat(f[c]), by0 = vsplat(f[RS_W + c]), bz0 = vsplat(f[2 * RS_W + c]);
+            vfloat bx1 = vsplat(f[3 * RS_W + c]), by1 = vsplat(f[4 * RS_W + c]), bz1 = vsplat(f[5 * RS_W + c]);
+            vfloat te;
+            vmask hit = box_test_planes(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar,
+                                        vsel(nx, bx1, bx0), vsel(nx, bx0, bx1), vsel(ny, by1, by0),
+                                        vsel(ny, by0, by1), vsel(nz, bz1, bz0), vsel(nz, bz0, bz1),
+                                        robust, &te) & lanes;
+            acc[c] = acc[c] + vsel(hit, te, vsplat(0.0f));
+            cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], idx, vmovemask(hit));
+        }
+        RS_COUNT(st, box_ops, nc);
+        RS_COUNT(st, box_issued, (size_t)nc * RS_W);
+        RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
+    }
+    for (int c = 0; c < nc; c++) {
+        float sum = 0.0f;
+        for (int l = 0; l < RS_W; l++) sum += acc[c][l];
+        tsum[c] = sum;
+    }
+}
+
+/* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
+   top while it is being visited (everything above belongs to finished visits). */
+typedef struct visit {
+    wref ref;
+    size_t off, len, release;
+} visit;
+
+static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b, size_t n,
+                        rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
+    const rs_wbvh *t = cfg->wide;
+    const size_t single_below = cfg->single_below;
+    if (pool_reserve(w, 0, n)) return -1;
+    size_t nv = setup_stream(w, rays, b, n, w->pool);
+    if (t && nv > 0) {
+        /* each level of the tree leaves at most W - 1 visits behind */
+        const size_t cap = RS_BVH_MAX_DEPTH * (RS_W - 1) + 2;
+        visit *stack = malloc(cap * sizeof *stack);
+        if (!stack) return -1;
+        size_t sp = 0;
+        stack[sp++] = (visit){ { 0, 0 }, 0, nv, nv };
+        while (sp > 0) {
+            visit v = stack[--sp];
+            size_t top = v.release;
+            const int32_t *in = w->pool + v.off;
+            if (v.len < single_below) {
+                for (size_t i = 0; i < v.len; i++) trace_one(w, s, t, in[i], v.ref, robust, mt, any, st);
+                continue;
+            }
+            RS_COUNT(st, nodes_active, v.len);
+            if (v.ref.count > 0) {
+                intersect_leaf(w, s, v.ref.child, v.ref.count, in, v.len, mt, any, st);
+                continue;
+            }
+            const uint32_t *nd = wnode(t, v.ref.child);
+            const int nc = children_used(nd);
+            const size_t stride = v.len + RS_W;
+            if (pool_reserve(w, top, (size_t)nc * stride)) { free(stack); return -1; }
+            in = w->pool + v.off; /* the pool may have moved */
+            int32_t *out = w->pool + top;
+            size_t cnt[RS_W];
+            float tsum[RS_W];
+            filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, st);
+            /* pack the child substreams contiguously, then order them far to near on the
+               stack (nearest mean entry distance popped first) */
+            size_t pos = top, k = 0;
+            visit kids[RS_W];
+            float key[RS_W];
+            for (int c = 0; c < nc; c++) {
+                if (cnt[c] == 0) continue;
+                if (pos != top + (size_t)c * stride)
+                    memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
+                visit kv = { { nd[6 * RS_W + c], nd[7 * RS_W + c] }, pos, cnt[c], 0 };
+                float mean = tsum[c] / (float)cnt[c];
+                size_t q = k++;
+                while (q > 0 && key[q - 1] < mean) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
+                kids[q] = kv;
+                key[q] = mean;
+                pos += cnt[c];
+            }
+            for (size_t q = 0; q < k; q++) {
+                kids[q].release = pos;
+                stack[sp++] = kids[q];
+            }
+        }
+        free(stack);
+    }
+    stream_write_hits(w, b, n, hits);
+    return 0;
+}
+
+static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
+                const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    run_streams(s, rays, begin, end, hits, cfg, any, st, trace_stream);
+}
+
+RS_DEFINE_ENTRY_POINTS(wide)
