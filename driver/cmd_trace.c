@@ -41,6 +41,8 @@ static void usage(void)
            "  --embree-mode M    default (default) | robust: Embree's RTC_SCENE_FLAG_ROBUST\n"
            "  --embree-call C    1 (default) | 4 | 8 | 16 | 4c | 8c | 16c | 1M: the Embree call\n"
            "                     (c = coherent flag); any-hit records the triangle only with 1\n"
+           "  --repeat N         trace N times (1..1000, default 1); the summary gives the median\n"
+           "                     time (the first run includes building a wide tree, if any)\n"
            "  --quiet            no summary line on stderr\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n",
@@ -59,7 +61,7 @@ int cmd_trace(int argc, char **argv)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
     int kernel = 2, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
-    unsigned threads = 2, width = 8;
+    unsigned threads = 2, width = 8, repeat = 1;
     size_t stream_size = 65536, single_below = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -89,6 +91,7 @@ int cmd_trace(int argc, char **argv)
             single_below = !strcmp(v, "always") ? SIZE_MAX : (size_t)cli_uint("trace", a, v, 1, 16777216);
         }
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 256);
+        else if (!strcmp(a, "--repeat")) repeat = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 1000);
         else if (!strcmp(a, "--quiet")) quiet = 1;
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
     }
@@ -115,26 +118,38 @@ int cmd_trace(int argc, char **argv)
     rs_rays rays = ray_buffer_view(&rb);
     rs_stats st;
     memset(&st, 0, sizeof st);
-    double t0 = cli_now();
-    if (e) {
-        embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
-    } else {
-        rs_options opt;
-        rs_options_default(&opt);
-        opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM
-                   : kernel == 3 ? RS_KERNEL_PACKET : RS_KERNEL_WIDE;
-        opt.width = width;
-        opt.single_below = single_below;
-        opt.stream_size = stream_size;
-        opt.stats = stats ? &st : NULL;
-        opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
-        opt.robust_bounds = bnd == 0;
-        opt.threads = threads;
-        rs_status st = any ? rs_trace_any(s, &rays, rb.count, hits, &opt)
-                           : rs_trace_closest(s, &rays, rb.count, hits, &opt);
-        if (st != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(st));
+    double *times = malloc(repeat * sizeof *times);
+    if (!times) cli_fail("trace", "out of memory");
+    for (unsigned rep = 0; rep < repeat; rep++) {
+        /* counters: one run's worth */
+        memset(&st, 0, sizeof st);
+        double t0 = cli_now();
+        if (e) {
+            embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
+        } else {
+            rs_options opt;
+            rs_options_default(&opt);
+            opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM
+                       : kernel == 3 ? RS_KERNEL_PACKET : RS_KERNEL_WIDE;
+            opt.width = width;
+            opt.single_below = single_below;
+            opt.stream_size = stream_size;
+            opt.stats = stats ? &st : NULL;
+            opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
+            opt.robust_bounds = bnd == 0;
+            opt.threads = threads;
+            rs_status rc = any ? rs_trace_any(s, &rays, rb.count, hits, &opt)
+                               : rs_trace_closest(s, &rays, rb.count, hits, &opt);
+            if (rc != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(rc));
+        }
+        times[rep] = cli_now() - t0;
     }
-    double dt = cli_now() - t0;
+    for (unsigned a = 1; a < repeat; a++) /* insertion sort: median */
+        for (unsigned b = a; b > 0 && times[b - 1] > times[b]; b--) {
+            double x = times[b]; times[b] = times[b - 1]; times[b - 1] = x;
+        }
+    double dt = times[repeat / 2];
+    free(times);
     if (hitfile_write(out, hits, rb.count, err, sizeof err) != 0) cli_fail("trace", "%s", err);
     if (!quiet) {
         size_t nh = 0;

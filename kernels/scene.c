@@ -31,7 +31,7 @@ void rs_build_options_default(rs_build_options *opt)
     opt->max_leaf_size = 4;
     opt->bins = 32;
     opt->threads = 2;
-    opt->traversal_cost = 1.0f;
+    opt->traversal_cost = 2.0f;
 }
 
 static int coord_ok(float x) { return isfinite(x) && fabsf(x) <= RS_MAX_COORD; }

@@ -236,6 +236,21 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
     }
 }
 
+/* Asks for a subtree's first cache lines (node, or leaf triangles) ahead of its visit. */
+static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
+{
+    const char *p;
+    size_t bytes;
+    if (r.count == 0) {
+        p = (const char *)wnode(t, r.child);
+        bytes = RS_WNODE_WORDS(RS_W) * 4;
+    } else {
+        p = (const char *)(s->tri_verts + 9 * (size_t)r.child);
+        bytes = 36 * (size_t)r.count;
+    }
+    for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
+}
+
 /* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
    top while it is being visited (everything above belongs to finished visits). */
 typedef struct visit {
@@ -260,6 +275,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
         stack[sp++] = (visit){ { 0, 0 }, 0, nv, nv };
         while (sp > 0) {
             visit v = stack[--sp];
+            if (sp > 0) prefetch_ref(s, t, stack[sp - 1].ref); /* the visit after this one */
             size_t top = v.release;
             const int32_t *in = w->pool + v.off;
             if (v.len < single_below) {
