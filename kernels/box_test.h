@@ -34,8 +34,9 @@
 /* Accumulates one slab side: near distance tn and far distance tf of one axis. */
 static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax)
 {
-    *tmin = vsel(tn > *tmin, tn, *tmin);
-    *tmax = vsel(tf < *tmax, tf, *tmax);
+    /* tn > tmin ? tn : tmin, and tf < tmax ? tf : tmax: a NaN side is dropped */
+    *tmin = vmax(tn, *tmin);
+    *tmax = vmin(tf, *tmax);
 }
 
 /* The slab test on near planes (lx, ly, lz) and far planes (hx, hy, hz) already chosen by

@@ -173,9 +173,22 @@ static inline vint viota(void)
 /* Complement of a mask, in either representation. */
 #define vnot(m) ((m) == 0)
 
-/* min/max that return b when a comparison involves NaN (x86 minps/maxps order). */
+/* min/max that return b when a comparison involves NaN or both are zeros: exactly
+   a < b ? a : b and a > b ? a : b, which is what x86 minps/maxps compute (one instruction
+   where the target has it, instead of a compare and a blend). */
+#if RS_W == 16 && defined(__AVX512F__)
+static inline vfloat vmin(vfloat a, vfloat b) { return (vfloat)_mm512_min_ps((__m512)a, (__m512)b); }
+static inline vfloat vmax(vfloat a, vfloat b) { return (vfloat)_mm512_max_ps((__m512)a, (__m512)b); }
+#elif RS_W == 8 && defined(__AVX__)
+static inline vfloat vmin(vfloat a, vfloat b) { return (vfloat)_mm256_min_ps((__m256)a, (__m256)b); }
+static inline vfloat vmax(vfloat a, vfloat b) { return (vfloat)_mm256_max_ps((__m256)a, (__m256)b); }
+#elif RS_W == 4 && defined(__SSE__)
+static inline vfloat vmin(vfloat a, vfloat b) { return (vfloat)_mm_min_ps((__m128)a, (__m128)b); }
+static inline vfloat vmax(vfloat a, vfloat b) { return (vfloat)_mm_max_ps((__m128)a, (__m128)b); }
+#else
 static inline vfloat vmin(vfloat a, vfloat b) { return vsel(a < b, a, b); }
 static inline vfloat vmax(vfloat a, vfloat b) { return vsel(a > b, a, b); }
+#endif
 
 /* x if k == 0, y if k == 1, z otherwise: a per-lane axis permutation. */
 static inline vfloat vperm3(vint k, vfloat x, vfloat y, vfloat z)
