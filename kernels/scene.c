@@ -147,6 +147,7 @@ void rs_scene_destroy(rs_scene *s)
     free(s->tri_verts);
     free(s->tri_prim);
     for (int k = 0; k < 3; k++) rs_wbvh_free(&s->wide[k]);
+    free(s->tri_soa);
     pthread_mutex_destroy(&s->wide_lock);
     free(s);
 }

@@ -19,6 +19,11 @@ struct rs_scene {
     pthread_mutex_t wide_lock;
     rs_wbvh wide[3];
     int wide_state[3]; /* 0 not built, 1 built, -1 out of memory (read under wide_lock) */
+    /* the triangles again, each leaf's as structure of arrays: a leaf of c triangles from
+       index i holds at tri_soa + 9i the c values of v0.x, then the c values of v0.y, ...,
+       v2.z (so one leaf is one contiguous block); padded with 16 zeros; built with the
+       first wide tree */
+    float *tri_soa;
 };
 
 /* The scene's tree of arity n (4, 8 or 16), collapsed from the binary tree on first use

@@ -37,29 +37,33 @@ typedef struct wref {
 
 /* ---- single-ray phase ------------------------------------------------------------- */
 
-/* One ray of the workspace, prepared for both arrangements: scalars for the box test of
-   W children, and the ray broadcast into every lane for W triangles. */
+/* One ray of the workspace, prepared for the single-ray phase: broadcast into every lane
+   for the box test of W children, the near/far plane arrays chosen once by the signs of its
+   direction, and its origin permuted to the watertight test's axes (kx, ky, kz). */
 typedef struct one_ray {
-    float ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear;
-    vray v;
+    vfloat ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear;
+    int plane[6];          /* node arrays of the near x, far x, near y, far y, near z, far z planes */
+    int k[3];              /* watertight axes kx, ky, kz */
+    vfloat po[3], sx, sy, sz; /* origin in the permuted axes, shear constants */
+    vfloat dx, dy, dz;     /* direction (Moller-Trumbore) */
 } one_ray;
 
-static inline void load_one(const stream_ws *w, int32_t j, int mt, one_ray *r)
+static inline void load_one(const stream_ws *w, int32_t j, one_ray *r)
 {
     const float *q = w->rec + 8 * (size_t)j;
-    r->ox = q[0]; r->oy = q[1]; r->oz = q[2]; r->tnear = q[3];
-    r->ix = q[4]; r->iy = q[5]; r->iz = q[6];
-    r->oix = w->oix[j]; r->oiy = w->oiy[j]; r->oiz = w->oiz[j];
-    memset(&r->v, 0, sizeof r->v);
-    r->v.ox = vsplat(r->ox); r->v.oy = vsplat(r->oy); r->v.oz = vsplat(r->oz);
-    r->v.tnear = vsplat(r->tnear);
-    if (mt) {
-        r->v.dx = vsplat(w->dx[j]); r->v.dy = vsplat(w->dy[j]); r->v.dz = vsplat(w->dz[j]);
-    } else {
-        r->v.sx = vsplat(w->sx[j]); r->v.sy = vsplat(w->sy[j]); r->v.sz = vsplat(w->sz[j]);
-        int32_t kp = w->kpack[j];
-        r->v.kx = vspliti(kp & 3); r->v.ky = vspliti((kp >> 2) & 3); r->v.kz = vspliti((kp >> 4) & 3);
+    r->ox = vsplat(q[0]); r->oy = vsplat(q[1]); r->oz = vsplat(q[2]); r->tnear = vsplat(q[3]);
+    r->ix = vsplat(q[4]); r->iy = vsplat(q[5]); r->iz = vsplat(q[6]);
+    r->oix = vsplat(w->oix[j]); r->oiy = vsplat(w->oiy[j]); r->oiz = vsplat(w->oiz[j]);
+    for (int a = 0; a < 3; a++) {
+        int neg = q[4 + a] < 0.0f;
+        r->plane[2 * a] = neg ? 3 + a : a;
+        r->plane[2 * a + 1] = neg ? a : 3 + a;
     }
+    int32_t kp = w->kpack[j];
+    r->k[0] = kp & 3; r->k[1] = (kp >> 2) & 3; r->k[2] = (kp >> 4) & 3;
+    for (int a = 0; a < 3; a++) r->po[a] = vsplat(q[r->k[a]]);
+    r->sx = vsplat(w->sx[j]); r->sy = vsplat(w->sy[j]); r->sz = vsplat(w->sz[j]);
+    r->dx = vsplat(w->dx[j]); r->dy = vsplat(w->dy[j]); r->dz = vsplat(w->dz[j]);
 }
 
 /* The ray against the W children of node nd: hit mask and entry distances. */
@@ -67,37 +71,51 @@ static inline unsigned children_one(const one_ray *r, const uint32_t *nd, float 
                                     vfloat *te)
 {
     const float *f = (const float *)nd;
-    /* near planes by the sign of the inverse direction (uniform for one ray) */
-    const float *lx = f + (r->ix < 0.0f ? 3 : 0) * RS_W, *hx = f + (r->ix < 0.0f ? 0 : 3) * RS_W;
-    const float *ly = f + (r->iy < 0.0f ? 4 : 1) * RS_W, *hy = f + (r->iy < 0.0f ? 1 : 4) * RS_W;
-    const float *lz = f + (r->iz < 0.0f ? 5 : 2) * RS_W, *hz = f + (r->iz < 0.0f ? 2 : 5) * RS_W;
-    vmask hit = box_test_planes(vsplat(r->ox), vsplat(r->oy), vsplat(r->oz), vsplat(r->ix),
-                                vsplat(r->iy), vsplat(r->iz), vsplat(r->oix), vsplat(r->oiy),
-                                vsplat(r->oiz), vsplat(r->tnear), vsplat(tfar), vload(lx), vload(hx),
-                                vload(ly), vload(hy), vload(lz), vload(hz), robust, te);
+    vmask hit = box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz,
+                                r->tnear, vsplat(tfar), vload(f + r->plane[0] * RS_W),
+                                vload(f + r->plane[1] * RS_W), vload(f + r->plane[2] * RS_W),
+                                vload(f + r->plane[3] * RS_W), vload(f + r->plane[4] * RS_W),
+                                vload(f + r->plane[5] * RS_W), robust, te);
     return vmovemask(hit);
 }
 
-/* The ray against the leaf's triangles, W per operation (one per lane). Updates *tfar and
-   the best hit; returns 1 if a triangle was hit. */
+/* The ray against the leaf's triangles, W per operation (one per lane), loaded from the
+   leaf's structure-of-arrays block (scene.h). For the watertight test the coordinates are
+   loaded already permuted to the ray's axes and the ray given the identity permutation:
+   the same selections, made once per ray instead of per lane. Updates *tfar and the best
+   hit; returns 1 if a triangle was hit. */
 static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int any, float *tfar,
                     float *bt, float *bu, float *bv, int32_t *bp, rs_stats *st)
 {
     const vint iota = viota();
+    const size_t stride = leaf.count;
     int found = 0;
     (void)st;
+    vray rr;
+    memset(&rr, 0, sizeof rr);
+    rr.tnear = r->tnear;
+    if (mt) {
+        rr.ox = r->ox; rr.oy = r->oy; rr.oz = r->oz;
+        rr.dx = r->dx; rr.dy = r->dy; rr.dz = r->dz;
+    } else {
+        rr.ox = r->po[0]; rr.oy = r->po[1]; rr.oz = r->po[2];
+        rr.sx = r->sx; rr.sy = r->sy; rr.sz = r->sz;
+        rr.kx = vspliti(0); rr.ky = vspliti(1); rr.kz = vspliti(2);
+    }
     for (uint32_t b = 0; b < leaf.count; b += RS_W) {
         uint32_t m = leaf.count - b < RS_W ? leaf.count - b : RS_W;
         vmask lanes = iota < (int32_t)m;
-        /* lanes past the leaf repeat its first triangle and are masked off */
-        vint tri = vseli(lanes, iota, vspliti(0)) + (int32_t)(leaf.child + b);
-        vint base = tri * 9;
+        /* lanes past the leaf read the block's next values (the array is padded) and are
+           masked off */
+        const float *base = s->tri_soa + 9 * (size_t)leaf.child + b;
         vfloat p[9];
-        for (int k = 0; k < 9; k++) p[k] = vgather(s->tri_verts + k, base);
+        for (int v = 0; v < 3; v++)
+            for (int a = 0; a < 3; a++)
+                p[3 * v + a] = vload(base + (size_t)(3 * v + (mt ? a : r->k[a])) * stride);
         vfloat t = vsplat(0.0f), u = t, v = t;
         vfloat tf = vsplat(*tfar);
-        vmask h = (mt ? tri_moller_trumbore_v(&r->v, tf, p, &t, &u, &v)
-                      : tri_watertight_v(&r->v, tf, p, &t, &u, &v)) & lanes;
+        vmask h = (mt ? tri_moller_trumbore_v(&rr, tf, p, &t, &u, &v)
+                      : tri_watertight_v(&rr, tf, p, &t, &u, &v)) & lanes;
         RS_COUNT(st, tri_ops, 1);
         RS_COUNT(st, tri_issued, RS_W);
         RS_COUNT(st, tri_active, m);
@@ -126,7 +144,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
 {
     one_ray r;
     (void)st;
-    load_one(w, j, mt, &r);
+    load_one(w, j, &r);
     float tfar = w->rec[8 * (size_t)j + 7];
     float bt = 0.0f, bu = 0.0f, bv = 0.0f;
     int32_t bp = (int32_t)RS_INVALID;
@@ -134,40 +152,49 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
     /* each level of the tree leaves at most W - 1 entries behind */
     struct { wref ref; float t; } stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
     int sp = 0;
-    stack[sp].ref = ref;
-    stack[sp++].t = -__builtin_inff();
-    while (sp > 0) {
-        sp--;
-        /* a nearer hit was found since it was pushed: the entry is past tfar, enlarged as
-           the box test enlarges it (box_test.h), so a hit exactly at tfar on the box's face
-           is never culled */
-        float cull = robust ? tfar * (tfar >= 0.0f ? RS_FAR_UP : RS_FAR_DOWN) : tfar;
-        if (stack[sp].t > cull) continue;
-        wref e = stack[sp].ref;
+    wref cur = ref;
+    for (;;) {
         RS_COUNT(st, nodes_active, 1);
-        if (e.count > 0) {
-            found |= leaf_one(s, &r, e, mt, any, &tfar, &bt, &bu, &bv, &bp, st);
+        if (cur.count > 0) {
+            found |= leaf_one(s, &r, cur, mt, any, &tfar, &bt, &bu, &bv, &bp, st);
             if (any && found) break;
-            continue;
+        } else {
+            const uint32_t *nd = wnode(t, cur.child);
+            vfloat te;
+            unsigned bits = children_one(&r, nd, tfar, robust, &te);
+            RS_COUNT(st, box_ops, 1);
+            RS_COUNT(st, box_issued, RS_W);
+            RS_COUNT(st, box_active, 1);
+            if (bits) {
+                int i = __builtin_ctz(bits);
+                bits &= bits - 1;
+                if (!bits) { /* one child: straight on */
+                    cur.child = nd[6 * RS_W + i];
+                    cur.count = nd[7 * RS_W + i];
+                    continue;
+                }
+                /* several: push them sorted so that the nearest is on top, then pop it */
+                int first = sp;
+                for (;;) {
+                    float ti = te[i];
+                    int k = sp++;
+                    while (k > first && stack[k - 1].t < ti) { stack[k] = stack[k - 1]; k--; }
+                    stack[k].ref.child = nd[6 * RS_W + i];
+                    stack[k].ref.count = nd[7 * RS_W + i];
+                    stack[k].t = ti;
+                    if (!bits) break;
+                    i = __builtin_ctz(bits);
+                    bits &= bits - 1;
+                }
+            }
         }
-        const uint32_t *nd = wnode(t, e.child);
-        vfloat te;
-        unsigned bits = children_one(&r, nd, tfar, robust, &te);
-        RS_COUNT(st, box_ops, 1);
-        RS_COUNT(st, box_issued, RS_W);
-        RS_COUNT(st, box_active, 1);
-        /* push the hit children, then sort the new entries so the nearest is on top */
-        int first = sp;
-        while (bits) {
-            int i = __builtin_ctz(bits);
-            bits &= bits - 1;
-            float ti = te[i];
-            int k = sp++;
-            while (k > first && stack[k - 1].t < ti) { stack[k] = stack[k - 1]; k--; }
-            stack[k].ref.child = nd[6 * RS_W + i];
-            stack[k].ref.count = nd[7 * RS_W + i];
-            stack[k].t = ti;
-        }
+        /* next entry whose box the ray can still reach: its entry distance against tfar,
+           enlarged as the box test enlarges it (box_test.h), so that a hit exactly at tfar
+           on the box's face is never culled */
+        const float cull = robust ? tfar * (tfar >= 0.0f ? RS_FAR_UP : RS_FAR_DOWN) : tfar;
+        while (sp > 0 && stack[sp - 1].t > cull) sp--;
+        if (sp == 0) break;
+        cur = stack[--sp].ref;
     }
     if (found) {
         w->rec[8 * (size_t)j + 7] = tfar;
