@@ -79,17 +79,36 @@ static inline unsigned vmovemask(vmask m)
 }
 static inline int vany(vmask m) { return vmovemask(m) != 0; }
 static inline int vall(vmask m) { return vmovemask(m) == (1u << RS_W) - 1u; }
+/* Broadcasts. The set1 intrinsics where the target has the width, because GCC may build
+   the loop form lane by lane (vinsertps chains, measured in the wide kernel's single-ray
+   loop); bit-exact either way (-0 stays -0). */
 static inline vfloat vsplat(float a)
 {
+#if RS_W == 16 && defined(__AVX512F__)
+    return (vfloat)_mm512_set1_ps(a);
+#elif RS_W == 8 && defined(__AVX__)
+    return (vfloat)_mm256_set1_ps(a);
+#elif RS_W == 4 && defined(__SSE__)
+    return (vfloat)_mm_set1_ps(a);
+#else
     vfloat r;
     for (int i = 0; i < RS_W; i++) r[i] = a;
     return r;
+#endif
 }
 static inline vint vspliti(int32_t a)
 {
+#if RS_W == 16 && defined(__AVX512F__)
+    return (vint)_mm512_set1_epi32(a);
+#elif RS_W == 8 && defined(__AVX__)
+    return (vint)_mm256_set1_epi32(a);
+#elif RS_W == 4 && defined(__SSE2__)
+    return (vint)_mm_set1_epi32(a);
+#else
     vint r;
     for (int i = 0; i < RS_W; i++) r[i] = a;
     return r;
+#endif
 }
 static inline vfloat vload(const float *p) { vfloat r; memcpy(&r, p, sizeof r); return r; }
 static inline vint vloadi(const int32_t *p) { vint r; memcpy(&r, p, sizeof r); return r; }

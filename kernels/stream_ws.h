@@ -29,6 +29,8 @@ typedef struct stream_ws {
     float *block;  /* one allocation behind every array above */
     int32_t *pool; /* substreams */
     size_t pool_cap, cap;
+    size_t finished; /* any-hit: rays that have found their hit so far (they stay in the
+                        substreams still pending, and a kernel may drop them) */
 } stream_ws;
 
 static int ws_init(stream_ws *w, size_t cap)
@@ -120,6 +122,7 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
         leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
         vmask hitany = leaf_intersect(s, first, count, &r, lanes, mt, any, m, st, &tf, &best);
         unsigned bits = vmovemask(hitany);
+        if (any) w->finished += (size_t)__builtin_popcount(bits);
         while (bits) {
             int l = __builtin_ctz(bits);
             bits &= bits - 1;

@@ -197,6 +197,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
         cur = stack[--sp].ref;
     }
     if (found) {
+        w->finished += any;
         w->rec[8 * (size_t)j + 7] = tfar;
         w->ht[j] = bt; w->hu[j] = bu; w->hv[j] = bv;
         w->prim[j] = bp;
@@ -283,7 +284,25 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
 typedef struct visit {
     wref ref;
     size_t off, len, release;
+    size_t finished; /* w->finished when it was pushed */
 } visit;
+
+/* Drops the rays of in[0..n) that have finished (any-hit: tfar = -inf < tnear), in place;
+   returns how many remain. */
+static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
+{
+    const vint iota = viota();
+    size_t k = 0;
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vmask lanes = iota < m;
+        vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
+        vint i8 = idx << 3;
+        vmask live = (vgather(w->rec + 7, i8) >= vgather(w->rec + 3, i8)) & lanes;
+        k += vcompress(in + k, idx, vmovemask(live));
+    }
+    return k;
+}
 
 static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b, size_t n,
                         rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
@@ -299,11 +318,17 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
         visit *stack = malloc(cap * sizeof *stack);
         if (!stack) return -1;
         size_t sp = 0;
-        stack[sp++] = (visit){ { 0, 0 }, 0, nv, nv };
+        w->finished = 0;
+        stack[sp++] = (visit){ { 0, 0 }, 0, nv, nv, 0 };
         while (sp > 0) {
             visit v = stack[--sp];
             if (sp > 0) prefetch_ref(s, t, stack[sp - 1].ref); /* the visit after this one */
             size_t top = v.release;
+            /* any-hit: rays that finished since the visit was pushed leave it first */
+            if (any && w->finished != v.finished) {
+                v.len = drop_finished(w, w->pool + v.off, v.len);
+                if (v.len == 0) continue;
+            }
             const int32_t *in = w->pool + v.off;
             if (v.len < single_below) {
                 for (size_t i = 0; i < v.len; i++) trace_one(w, s, t, in[i], v.ref, robust, mt, any, st);
@@ -332,7 +357,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 if (cnt[c] == 0) continue;
                 if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
-                visit kv = { { nd[6 * RS_W + c], nd[7 * RS_W + c] }, pos, cnt[c], 0 };
+                visit kv = { { nd[6 * RS_W + c], nd[7 * RS_W + c] }, pos, cnt[c], 0, w->finished };
                 float mean = tsum[c] / (float)cnt[c];
                 size_t q = k++;
                 while (q > 0 && key[q - 1] < mean) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
