@@ -157,7 +157,7 @@ typedef struct rs_options {
 } rs_options;
 
 /* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
-#define RS_SINGLE_BELOW_DEFAULT 64
+#define RS_SINGLE_BELOW_DEFAULT 1
 
 /* Fills *opt with the defaults. */
 void rs_options_default(rs_options *opt);

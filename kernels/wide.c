@@ -279,6 +279,26 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
     for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
 }
 
+/* Visit order of a node's children (smallest key first; measured in docs/performance.md):
+   leaf children before inner ones, since their hits shorten tfar (closest hit) or finish
+   rays (any hit) before the inner children are filtered; then, for closest hit, the
+   nearest mean entry distance of the child's rays, and for any hit, the most rays. */
+typedef struct visit_key {
+    int inner;
+    float k;
+} visit_key;
+
+static inline visit_key make_key(int leaf, size_t count, float tsum, int any)
+{
+    return (visit_key){ !leaf, any ? -(float)count : tsum / (float)count };
+}
+
+/* 1 if a is to be visited after b */
+static inline int key_after(visit_key a, visit_key b)
+{
+    return a.inner != b.inner ? a.inner > b.inner : a.k > b.k;
+}
+
 /* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
    top while it is being visited (everything above belongs to finished visits). */
 typedef struct visit {
@@ -348,21 +368,21 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             size_t cnt[RS_W];
             float tsum[RS_W];
             filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, st);
-            /* pack the child substreams contiguously, then order them far to near on the
-               stack (nearest mean entry distance popped first) */
+            /* pack the child substreams contiguously, then push them in decreasing key
+               order (the smallest key is visited first) */
             size_t pos = top, k = 0;
             visit kids[RS_W];
-            float key[RS_W];
+            visit_key key[RS_W];
             for (int c = 0; c < nc; c++) {
                 if (cnt[c] == 0) continue;
                 if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
                 visit kv = { { nd[6 * RS_W + c], nd[7 * RS_W + c] }, pos, cnt[c], 0, w->finished };
-                float mean = tsum[c] / (float)cnt[c];
+                visit_key kc = make_key(nd[7 * RS_W + c] > 0, cnt[c], tsum[c], any);
                 size_t q = k++;
-                while (q > 0 && key[q - 1] < mean) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
+                while (q > 0 && key_after(kc, key[q - 1])) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
                 kids[q] = kv;
-                key[q] = mean;
+                key[q] = kc;
                 pos += cnt[c];
             }
             for (size_t q = 0; q < k; q++) {
