@@ -15,9 +15,13 @@ typedef struct leaf_best {
 } leaf_best;
 
 /* Returns the lanes that hit a triangle of the leaf. active = number of active lanes
-   (for the counters). */
-static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes,
-                                   int mt, int any, int active, rs_stats *st, vfloat *tf, leaf_best *best)
+   (for the counters). perm: NULL, or the watertight axes (kx, ky, kz) shared by every lane,
+   in which case r has the identity axes and its origin permuted (r->ox = origin[kx], ...),
+   and each triangle's coordinates are permuted the same way before the test: the same
+   selections per lane, made once per triangle instead. */
+static inline __attribute__((always_inline)) vmask
+leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes, int mt,
+                    int any, int active, rs_stats *st, vfloat *tf, leaf_best *best, const int *perm)
 {
     vmask hitany = lanes & vnot(lanes);
     (void)st;
@@ -25,7 +29,15 @@ static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t c
     for (uint32_t k = first; k < first + count; k++) {
         vfloat t = vsplat(0.0f), u = t, v = t;
         const float *p = &s->tri_verts[9 * (size_t)k];
-        vmask h = (mt ? tri_moller_trumbore(r, *tf, p, &t, &u, &v) : tri_watertight(r, *tf, p, &t, &u, &v)) & lanes;
+        vmask h;
+        if (perm) {
+            vfloat q[9];
+            for (int j = 0; j < 3; j++)
+                for (int a = 0; a < 3; a++) q[3 * j + a] = vsplat(p[3 * j + perm[a]]);
+            h = tri_watertight_v(r, *tf, q, &t, &u, &v) & lanes;
+        } else {
+            h = (mt ? tri_moller_trumbore(r, *tf, p, &t, &u, &v) : tri_watertight(r, *tf, p, &t, &u, &v)) & lanes;
+        }
         RS_COUNT(st, tri_ops, 1);
         RS_COUNT(st, tri_issued, RS_W);
         RS_COUNT(st, tri_active, active);
@@ -38,6 +50,13 @@ static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t c
         hitany = hitany | h;
     }
     return hitany;
+}
+
+/* leaf_intersect_perm without a shared permutation. */
+static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes,
+                                   int mt, int any, int active, rs_stats *st, vfloat *tf, leaf_best *best)
+{
+    return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL);
 }
 
 #endif /* RS_LEAF_H */

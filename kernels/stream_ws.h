@@ -111,16 +111,30 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
         vint i8 = idx << 3;
         r.ox = vgather(w->rec, i8); r.oy = vgather(w->rec + 1, i8); r.oz = vgather(w->rec + 2, i8);
         r.tnear = vgather(w->rec + 3, i8);
+        vfloat tf = vgather(w->rec + 7, i8);
+        leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
+        vmask hitany;
         if (mt) {
             r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
+            hitany = leaf_intersect(s, first, count, &r, lanes, 1, any, m, st, &tf, &best);
         } else {
             r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
             vint kp = vgatheri(w->kpack, idx);
-            r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+            unsigned act = vmovemask(lanes);
+            if ((vmovemask(kp == vspliti(VLANE(kp, 0))) & act) == act) {
+                /* every lane has the same watertight axes (coherent rays): permute the
+                   origin once and each triangle once, not per lane */
+                int32_t k0 = VLANE(kp, 0);
+                const int perm[3] = { k0 & 3, (k0 >> 2) & 3, (k0 >> 4) & 3 };
+                const vfloat o[3] = { r.ox, r.oy, r.oz };
+                r.ox = o[perm[0]]; r.oy = o[perm[1]]; r.oz = o[perm[2]];
+                r.kx = vspliti(0); r.ky = vspliti(1); r.kz = vspliti(2);
+                hitany = leaf_intersect_perm(s, first, count, &r, lanes, 0, any, m, st, &tf, &best, perm);
+            } else {
+                r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+                hitany = leaf_intersect(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
+            }
         }
-        vfloat tf = vgather(w->rec + 7, i8);
-        leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
-        vmask hitany = leaf_intersect(s, first, count, &r, lanes, mt, any, m, st, &tf, &best);
         unsigned bits = vmovemask(hitany);
         if (any) w->finished += (size_t)__builtin_popcount(bits);
         while (bits) {
