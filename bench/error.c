@@ -1,5 +1,5 @@
 /* rsbench-error: speed against error. For each raysift variant (watertight or
- * Moller-Trumbore test x robust or fast box test, stream kernel W = 16) and for Embree
+ * Moller-Trumbore test x robust or fast box test, wide kernel W = 16) and for Embree
  * (default and robust scenes):
  *   - holes per million rays: rays that cross a closed sphere (shared vertices, 2K(K-1)
  *     triangles) exactly at its vertices and at points of its edges must all hit
@@ -83,7 +83,7 @@ static void run(void *p)
     }
     rs_options o;
     rs_options_default(&o);
-    o.kernel = RS_KERNEL_STREAM;
+    o.kernel = RS_KERNEL_WIDE;
     o.width = 16;
     o.isect = j->v->isect;
     o.robust_bounds = j->v->robust;

@@ -67,16 +67,16 @@ set datafile separator ","
 set output "$OUT/scaling_triangles.png"
 set title "Time per diffuse ray against scene size (procedural forest), 2 threads"
 set xlabel "triangles"; set ylabel "ns per ray"; set logscale x; set key top left; unset xrange
-plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16", \
+plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide W=16", \
      "" every ::1 using 1:3 with linespoints lw 2 title "Embree best call"
 set output "$OUT/scaling_length.png"
-set title "Time per diffuse ray against stream length (raysift stream W=16, 1 thread)"
+set title "Time per diffuse ray against stream length (raysift wide W=16, 1 thread)"
 set xlabel "rays per stream"; set ylabel "ns per ray"; set logscale x 4
-plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift stream W=16"
+plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide W=16"
 EOF
-  # threads: diffuse closest, raysift stream16 and Embree's best, 1 vs 2 threads
+  # threads: diffuse closest, raysift wide16 and Embree's best, 1 vs 2 threads
   awk -F, 'NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1);
-      if ($4 == "raysift-stream16") r[$1 "," $5] = $7; if ($4 ~ /^embree/ && $7 > e[$1 "," $5]) e[$1 "," $5] = $7;
+      if ($4 == "raysift-wide16") r[$1 "," $5] = $7; if ($4 ~ /^embree/ && $7 > e[$1 "," $5]) e[$1 "," $5] = $7;
       sc[$1] = 1 }
       END { i = 0; for (s in sc) { printf "%d \"%s\" %s %s %s %s\n", i++, s, r[s ",1"], r[s ",2"], e[s ",1"], e[s ",2"] } }' \
       "$OUT/throughput.csv" > "$OUT/threads.dat"
@@ -86,7 +86,7 @@ set output "$OUT/scaling_threads.png"
 set title "Diffuse rays, closest hit: 1 and 2 threads"
 set ylabel "Mrays/s"; set style data histograms; set style histogram clustered gap 1; set style fill solid 0.8
 set xtics rotate by -20; set grid y; set key top right
-plot "$OUT/threads.dat" using 3:xtic(2) title "raysift stream16, 1 thread", "" using 4 title "raysift stream16, 2 threads", \
+plot "$OUT/threads.dat" using 3:xtic(2) title "raysift wide16, 1 thread", "" using 4 title "raysift wide16, 2 threads", \
      "" using 5 title "Embree best, 1 thread", "" using 6 title "Embree best, 2 threads"
 EOF
 else
@@ -110,14 +110,14 @@ echo "- scenes: cornellbox-glossy stands in for the paper's erw6, conference is 
 echo
 echo "## 1. SIMD efficiency of the diffuse bounce rays (the paper's Table 1)"
 echo
-echo "Traversal / intersection efficiency in percent, bounce rays only (primary rays excluded), ${EFF_RES}x${EFF_RES}, $EFF_SPP spp, one diffuse bounce per primary hit; $( [ "$EFF_STRIDE" -gt 1 ] && echo "every ${EFF_STRIDE}nd 64x64 region of the image rendered (the same pixels for every configuration); ")definitions in docs/performance.md. Any cell can be reproduced with \`raysift render --scene S --res $EFF_RES --spp $EFF_SPP --kernel stream|packet --width W --tile T --region-stride $EFF_STRIDE --stats\` (the \"[bounce rays]\" block). Paper: Wald et al. 2007, Table 1 (erw6 / conference / fairy forest). Our packets use independent random numbers per pixel; the paper's bounce packets were far more coherent, which its packet figures reflect."
+echo "Traversal / intersection efficiency in percent, bounce rays only (primary rays excluded), ${EFF_RES}x${EFF_RES}, $EFF_SPP spp, one diffuse bounce per primary hit; $( [ "$EFF_STRIDE" -gt 1 ] && echo "every ${EFF_STRIDE}nd 64x64 region of the image rendered (the same pixels for every configuration); ")definitions in docs/performance.md. Any cell can be reproduced with \`raysift render --scene S --res $EFF_RES --spp $EFF_SPP --kernel wide|stream|packet --width W --tile T --region-stride $EFF_STRIDE --stats\` (the \"[bounce rays]\" block). Paper: Wald et al. 2007, Table 1 (erw6 / conference / fairy forest). Our packets use independent random numbers per pixel; the paper's bounce packets were far more coherent, which its packet figures reflect. The wide kernel tests every child of a W-ary node at once (4, 8 or 16 boxes per visit; the binary kernels two), so its rows count more box lanes per ray: the work per ray of every row is in section 4."
 echo
 awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k] = 1; order[++n] = k }
     if (!($1 in sseen)) { sseen[$1] = 1; sorder[++m] = $1 }
     v[k, $1] = sprintf("%.0f/%.0f", $8, $9) }
   END {
     paper["packet 2x2 W=4"] = "92/85, 89/72, 71/53"; paper["stream 32x32 W=4"] = "99/99, 98/92, 95/84"; paper["stream 64x64 W=4"] = "99/99, 99/95, 97/90"
-    paper["packet 4x4 W=16"] = "86/70, 69/42, 40/21"; paper["stream 32x32 W=16"] = "99/96, 91/70, 79/49"; paper["stream 64x64 W=16"] = "99/98, 95/80, 88/63"
+    paper["packet 4x4 W=16"] = "86/70, 69/42, 40/21"; paper["stream 32x32 W=16"] = "99/96, 91/70, 79/49"; paper["stream 64x64 W=16"] = "99/98, 95/80, 88/63"; paper["wide 64x64 W=16"] = "(stream 64x64) 99/98, 95/80, 88/63"
     printf "| configuration |"; for (j = 1; j <= m; j++) printf " %s |", sorder[j]; printf " paper (erw6, conf, fairy) |\n"
     printf "|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "---|\n"
     for (i = 1; i <= n; i++) { k = order[i]; printf "| %s |", k; for (j = 1; j <= m; j++) printf " %s |", v[k, sorder[j]];
@@ -125,17 +125,31 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k
 echo
 echo "## 2. Throughput against Embree"
 echo
-echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream kernel runs 65,536-ray streams. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
+echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels run 65,536-ray streams; wide8-nosingle / wide8-single are the wide kernel's stream phase alone and its single-ray phase alone. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
 echo
 echo "### Best raysift kernel against Embree's best call (2 threads)"
 echo
-echo "| scene | rays | query | raysift best | Mrays/s | Embree best | Mrays/s | ratio |"
-echo "|---|---|---|---|---|---|---|---|"
-awk -F, 'NR > 1 && $5 == 2 { gsub(/"/, "", $1); k = $1 "|" $2 "|" $3;
+echo "Ratio: the medians' ratio; spread: slowest raysift run over fastest Embree run .. fastest over slowest (the same $RUNS runs)."
+echo
+echo "| scene | rays | query | raysift best | Mrays/s | Embree best | Mrays/s | ratio | spread |"
+echo "|---|---|---|---|---|---|---|---|---|"
+BEST_AWK='NR > 1 && $5 == 2 { gsub(/"/, "", $1); k = $1 "|" $2 "|" $3;
     if (!(k in seen)) { seen[k] = 1; order[++n] = k }
-    if ($4 ~ /^raysift/) { if ($7 > rs[k]) { rs[k] = $7; rn[k] = $4 } } else if ($7 > em[k]) { em[k] = $7; en[k] = $4 } }
+    if ($4 ~ /^raysift/) { if ($7 > rs[k]) { rs[k] = $7; rn[k] = $4; rlo[k] = $8; rhi[k] = $9 } }
+    else if ($7 > em[k]) { em[k] = $7; en[k] = $4; elo[k] = $8; ehi[k] = $9 } }'
+awk -F, "$BEST_AWK"'
   END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|");
-    printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k], (em[k] > 0 ? rs[k] / em[k] : 0) } }' "$OUT/throughput.csv"
+    printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** | %.2f..%.2f |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k],
+      (em[k] > 0 ? rs[k] / em[k] : 0), (ehi[k] > 0 ? rlo[k] / ehi[k] : 0), (elo[k] > 0 ? rhi[k] / elo[k] : 0) } }' "$OUT/throughput.csv"
+echo
+echo "### Targets (issue 7): raysift's best at >= 1.0x Embree's best (aim 1.3x), 2 threads"
+echo
+echo "| scene | rays | query | ratio | >= 1.0 | >= 1.3 |"
+echo "|---|---|---|---|---|---|"
+awk -F, "$BEST_AWK"'
+  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|"); r = em[k] > 0 ? rs[k] / em[k] : 0;
+    printf "| %s | %s | %s | %.2f | %s | %s |\n", p[1], p[2], p[3], r,
+      (r >= 1.0 ? "met" : sprintf("missed by %.0f%%", 100 * (1 - r))), (r >= 1.3 ? "met" : sprintf("%.0f%% short", 100 * (1.3 - r) / 1.3)) } }' "$OUT/throughput.csv"
 echo
 echo "### Every configuration"
 echo
@@ -146,7 +160,7 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); verdict = ($10 == 0 && $11 == 0 && $12 == 0
 echo
 echo "## 3. Speed against error"
 echo
-echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays (${ERR_RES}x${ERR_RES} camera rays' bounces), 2 threads, raysift's stream kernel at W = 16 with 16,384-ray streams, Embree's rtcIntersect1."
+echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays (${ERR_RES}x${ERR_RES} camera rays' bounces), 2 threads, raysift's wide kernel at W = 16 with 16,384-ray streams, Embree's rtcIntersect1."
 echo
 echo "| variant | holes/M at 0 | 1e4 | 1e5 | 1e6 | grid cube holes/M | wrong prim /M | t error p50 | p99 | max | Mrays/s |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|"
@@ -169,11 +183,11 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %.3f | %.1f | %.3f | %.
 echo
 echo "## 5. Scaling"
 echo
-echo "| forest triangles | raysift stream W=16 ns/ray | Embree best ns/ray | Embree call |"
+echo "| forest triangles | raysift wide W=16 ns/ray | Embree best ns/ray | Embree call |"
 echo "|---|---|---|---|"
 awk -F, 'NR > 1 { printf "| %s | %.1f | %.1f | %s |\n", $1, $2, $3, $4 }' "$OUT/scaling_triangles.csv"
 echo
-echo "| stream length | raysift stream W=16 ns/ray (1 thread) |"
+echo "| stream length | raysift wide W=16 ns/ray (1 thread) |"
 echo "|---|---|"
 awk -F, 'NR > 1 { printf "| %s | %.1f |\n", $1, $2 }' "$OUT/scaling_length.csv"
 echo

@@ -1,5 +1,5 @@
 /* rsbench-scaling: time per ray against triangle count (procedural forests; raysift's
- * stream kernel W = 16 with 65,536-ray streams and Embree's best incoherent call, 2
+ * wide kernel W = 16 with 65,536-ray streams and Embree's best incoherent call, 2
  * threads) and against stream length (raysift alone, 1 thread, so that long streams are
  * not also fewer parallel tasks), on diffuse bounce rays, medians of runs.
  *
@@ -30,7 +30,7 @@ static void run(void *p)
     if (j->e) { embree_ref_trace(j->e, j->r, j->n, j->h, 0, j->call, 2); return; }
     rs_options o;
     rs_options_default(&o);
-    o.kernel = RS_KERNEL_STREAM;
+    o.kernel = RS_KERNEL_WIDE;
     o.width = 16;
     o.threads = j->threads;
     o.stream_size = j->stream;
@@ -89,7 +89,7 @@ int main(int argc, char **argv)
         }
         fprintf(tc, "%zu,%.2f,%.2f,%s,%zu\n", sd.triangle_count, tr.median / (double)dr.count * 1e9, best / (double)dr.count * 1e9,
                 embree_call_name(bc), dr.count);
-        printf("forest %9zu triangles: raysift stream W=16 %.1f ns/ray, Embree best (%s) %.1f ns/ray\n", sd.triangle_count,
+        printf("forest %9zu triangles: raysift wide W=16 %.1f ns/ray, Embree best (%s) %.1f ns/ray\n", sd.triangle_count,
                tr.median / (double)dr.count * 1e9, embree_call_name(bc), best / (double)dr.count * 1e9);
         fflush(stdout);
         teardown(&sd, s, e, &dr, h);

@@ -17,6 +17,8 @@ static const char *const emodes[] = { "default", "robust", NULL };
 
 static void usage(void)
 {
+    rs_options d;
+    rs_options_default(&d);
     printf("usage: raysift trace --scene S --rays IN --out OUT [options]\n"
            "\n"
            "Traces every ray of the RSRAYS01 file IN against scene S and writes one RSHITS01\n"
@@ -25,11 +27,11 @@ static void usage(void)
            "  --scene S          a .glb/.gltf file, a manifest name (raysift scenes), or proc:SPEC\n"
            "  --rays IN          input rays (RSRAYS01)\n"
            "  --out OUT          output hits (RSHITS01)\n"
-           "  --kernel K         stream (default: SIMD stream filtering, binary tree) | wide (stream\n"
-           "                     filtering over a W-ary tree, single rays for small substreams) |\n"
-           "                     packet (SIMD packets of W consecutive rays) | scalar (the\n"
-           "                     reference) | embree (Embree 3)\n"
-           "  --width W          SIMD width of stream/wide/packet: 4 | 8 (default) | 16\n"
+           "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"
+           "                     (stream filtering over the binary tree) | packet (SIMD packets of\n"
+           "                     W consecutive rays) | scalar (the reference) | embree (Embree 3)\n"
+           "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
+           "                     the library was built for AVX-512, else 8)\n"
            "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
            "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
            "                     (1: never; default %d) | always (single rays from the root)\n"
@@ -46,7 +48,7 @@ static void usage(void)
            "  --quiet            no summary line on stderr\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n",
-           RS_SINGLE_BELOW_DEFAULT);
+           d.width, RS_SINGLE_BELOW_DEFAULT);
 }
 
 static void check_writable(const char *path)
@@ -60,8 +62,10 @@ static void check_writable(const char *path)
 int cmd_trace(int argc, char **argv)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
-    int kernel = 2, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
-    unsigned threads = 2, width = 8, repeat = 1;
+    int kernel = 4, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
+    rs_options defaults;
+    rs_options_default(&defaults);
+    unsigned threads = 2, width = defaults.width, repeat = 1;
     size_t stream_size = 65536, single_below = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];

@@ -78,7 +78,8 @@ static void trace(const rs_scene *s, const embree_ref *e, const render_cfg *c, c
     }
     rs_options o;
     rs_options_default(&o);
-    o.kernel = c->kernel == RK_SCALAR ? RS_KERNEL_SCALAR : c->kernel == RK_STREAM ? RS_KERNEL_STREAM : RS_KERNEL_PACKET;
+    o.kernel = c->kernel == RK_SCALAR ? RS_KERNEL_SCALAR : c->kernel == RK_STREAM ? RS_KERNEL_STREAM
+             : c->kernel == RK_WIDE ? RS_KERNEL_WIDE : RS_KERNEL_PACKET;
     o.width = c->width;
     o.isect = c->isect;
     o.robust_bounds = c->robust;

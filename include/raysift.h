@@ -147,8 +147,9 @@ typedef struct rs_stats {
 typedef struct rs_options {
     rs_isect isect;       /* default RS_ISECT_WATERTIGHT */
     int robust_bounds;    /* 1 (default): Ize 2013 conservative box test; 0: fast, can miss boxes */
-    rs_kernel kernel;     /* default RS_KERNEL_STREAM */
-    unsigned width;       /* SIMD width for stream/packet kernels: 4, 8 or 16 (default 8) */
+    rs_kernel kernel;     /* default RS_KERNEL_WIDE (the fastest, docs/performance.md) */
+    unsigned width;       /* SIMD width of the stream/wide/packet kernels: 4, 8 or 16 (default
+                             16 when the library was built for AVX-512, else 8) */
     size_t stream_size;   /* rays per stream for the stream kernel; 0 = default 65536 */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
     rs_stats *stats;      /* NULL (default): no counting; else the counters are added to it */

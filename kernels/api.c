@@ -9,8 +9,13 @@ void rs_options_default(rs_options *opt)
 {
     opt->isect = RS_ISECT_WATERTIGHT;
     opt->robust_bounds = 1;
-    opt->kernel = RS_KERNEL_STREAM;
+    opt->kernel = RS_KERNEL_WIDE;
+    /* 16 lanes where the library was built for AVX-512, else 8 (docs/performance.md) */
+#ifdef __AVX512F__
+    opt->width = 16;
+#else
     opt->width = 8;
+#endif
     opt->stream_size = 65536;
     opt->threads = 1;
     opt->stats = NULL;

@@ -12,5 +12,5 @@ int main()
     if (rs_scene_create(&m, nullptr, &s) != RS_OK) return 1;
     rs_scene_destroy(s);
     std::printf("ok 1 - include/raysift.h compiles and links as C++ (%s)\n1..1\n", rs_status_string(RS_OK));
-    return o.width == 8 ? 0 : 1;
+    return (o.width == 4 || o.width == 8 || o.width == 16) && o.kernel == RS_KERNEL_WIDE ? 0 : 1;
 }
