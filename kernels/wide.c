@@ -319,7 +319,12 @@ static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         vint i8 = idx << 3;
         vmask live = (vgather(w->rec + 7, i8) >= vgather(w->rec + 3, i8)) & lanes;
-        k += vcompress(in + k, idx, vmovemask(live));
+        /* through a buffer: the portable compress stores all W lanes, and past the last
+           group they would overwrite the next substream of the pool */
+        int32_t kept[RS_W];
+        unsigned c = vcompress(kept, idx, vmovemask(live));
+        memcpy(in + k, kept, c * sizeof(int32_t));
+        k += c;
     }
     return k;
 }
