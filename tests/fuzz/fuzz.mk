@@ -9,13 +9,13 @@ FUZZ_SECONDS ?= 60
 FUZZ_DIR     := build-fuzz
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined
 FUZZ_CFLAGS  := -g -O1 -march=$(ARCH) -Wall -Wextra -Wno-unknown-pragmas -Wno-psabi $(FUZZ_SAN) -fsanitize=fuzzer-no-link
-FUZZ_LIB_SRC := kernels/api.c kernels/scene.c kernels/bvh_build.c
+# the library's own source lists (Makefile), so that a new kernel is fuzzed without edits here
 FUZZ_TARGETS := fuzz_gltf fuzz_rayfile fuzz_kernels
 FUZZ_DRV     := driver/scene_data.c driver/scene_proc.c driver/rayfile.c
-FUZZ_KOBJ    := $(FUZZ_LIB_SRC:kernels/%.c=$(FUZZ_DIR)/lib/%.o) \
-                $(FUZZ_DIR)/lib/trace_scalar_w1.o $(FUZZ_DIR)/lib/trace_scalar_w1s.o \
-                $(foreach w,$(WIDTHS),$(FUZZ_DIR)/lib/stream_w$(w).o $(FUZZ_DIR)/lib/stream_w$(w)s.o \
-                   $(FUZZ_DIR)/lib/packet_w$(w).o $(FUZZ_DIR)/lib/packet_w$(w)s.o $(FUZZ_DIR)/lib/filter_check_w$(w).o)
+FUZZ_KOBJ    := $(LIB_SRC:kernels/%.c=$(FUZZ_DIR)/lib/%.o) \
+                $(KERNEL_W1:kernels/%.c=$(FUZZ_DIR)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(FUZZ_DIR)/lib/%_w1s.o) \
+                $(foreach w,$(WIDTHS),$(KERNEL_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w).o) \
+                   $(KERNEL_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w)s.o) $(CHECK_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w).o))
 FUZZ_DOBJ    := $(FUZZ_DRV:driver/%.c=$(FUZZ_DIR)/drv/%.o) $(FUZZ_DIR)/drv/scene_gltf.o
 
 $(FUZZ_DIR)/lib/%.o: kernels/%.c $(HEADERS)
@@ -38,7 +38,7 @@ $(FUZZ_DIR)/drv/%.o: driver/%.cpp $(HEADERS)
 	$(FUZZ_CXX) -std=c++17 $(FUZZ_CFLAGS) -Iinclude -Idriver -c $< -o $@
 $(FUZZ_DIR)/%: tests/fuzz/%.c $(FUZZ_KOBJ) $(FUZZ_DOBJ)
 	$(FUZZ_CXX) $(FUZZ_CFLAGS) -fsanitize=fuzzer -x c -std=c11 -D_GNU_SOURCE -Iinclude -Idriver $< -x none \
-	  $(FUZZ_KOBJ) $(FUZZ_DOBJ) -ltinygltf -lm -o $@
+	  $(FUZZ_KOBJ) $(FUZZ_DOBJ) -ltinygltf -lm -lpthread -o $@
 
 .PHONY: fuzz fuzz-deps
 fuzz-deps:
