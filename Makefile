@@ -27,7 +27,7 @@ LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_wide.c kernels/bvh_bui
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
 # (trace_w16 ...) and once more per width with the counters (trace_w16s, see stats.h).
 KERNEL_W1  := kernels/trace_scalar.c
-KERNEL_SIMD := kernels/stream.c kernels/packet.c kernels/wide.c
+KERNEL_SIMD := kernels/stream.c kernels/packet.c kernels/wide.c kernels/wide_packet.c
 CHECK_SIMD := kernels/filter_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \

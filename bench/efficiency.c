@@ -31,6 +31,7 @@ int main(int argc, char **argv)
         { RK_STREAM, 8, 32, "stream 32x32" }, { RK_STREAM, 8, 64, "stream 64x64" },
         { RK_STREAM, 16, 32, "stream 32x32" }, { RK_STREAM, 16, 64, "stream 64x64" },
         { RK_WIDE, 4, 64, "wide 64x64" }, { RK_WIDE, 8, 64, "wide 64x64" }, { RK_WIDE, 16, 64, "wide 64x64" },
+        { RK_WIDE_PACKET, 16, 64, "wide packet 4x4" },
     };
     for (int a = 5; a < argc; a++) {
         scene_data sd;
@@ -50,7 +51,7 @@ int main(int argc, char **argv)
             if (render(s, NULL, &sd, &rc, &r, err, sizeof err) != 0) { fprintf(stderr, "rsbench: %s\n", err); continue; }
             const rs_stats *b = &r.bounce, *p = &r.primary;
             fprintf(csv, "\"%s\",%zu,%s,%s,%u,%d,%llu,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.2f,%.3f\n", used, sd.triangle_count,
-                    cfgs[c].name, cfgs[c].k == RK_SCALAR ? "scalar" : cfgs[c].k == RK_PACKET ? "packet" : cfgs[c].k == RK_WIDE ? "wide" : "stream",
+                    cfgs[c].name, cfgs[c].k == RK_SCALAR ? "scalar" : cfgs[c].k == RK_PACKET ? "packet" : cfgs[c].k == RK_WIDE ? "wide" : cfgs[c].k == RK_WIDE_PACKET ? "wide-packet" : "stream",
                     cfgs[c].k == RK_SCALAR ? 1u : cfgs[c].w,
                     cfgs[c].tile, (unsigned long long)b->rays, pct(b->box_active, b->box_issued), pct(b->tri_active, b->tri_issued),
                     per(b->box_active, b->rays), per(b->tri_active, b->rays), per(b->nodes_active, b->rays),

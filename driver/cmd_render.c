@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "stream", "packet", "embree", "wide", NULL };
+static const char *const kernels[] = { "scalar", "stream", "packet", "embree", "wide", "wide-packet", NULL };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 
@@ -29,7 +29,8 @@ static void usage(void)
            "  --spp N            samples per pixel, 1..4096 (default 16)\n"
            "  --tile T           tile size: 32 | 64 (default 64)\n"
            "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"
-           "                     (binary tree) | packet | scalar | embree\n"
+           "                     (binary tree) | packet | wide-packet (packets over the W-ary tree) |\n"
+           "                     scalar | embree\n"
            "  --width W          SIMD width and packet block: 4 (2x2) | 8 (4x2) | 16 (4x4, default)\n"
            "  --threads N        OpenMP threads over tiles, 1..256 (default 2)\n"
            "  --out F            image: .exr (linear float) or .png (sRGB 8-bit); default render.png\n"

@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", NULL };
+static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", "wide-packet", NULL };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 static const char *const emodes[] = { "default", "robust", NULL };
@@ -29,7 +29,8 @@ static void usage(void)
            "  --out OUT          output hits (RSHITS01)\n"
            "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"
            "                     (stream filtering over the binary tree) | packet (SIMD packets of\n"
-           "                     W consecutive rays) | scalar (the reference) | embree (Embree 3)\n"
+           "                     W consecutive rays) | wide-packet (packets over the W-ary tree) |\n"
+           "                     scalar (the reference) | embree (Embree 3)\n"
            "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
            "                     the library was built for AVX-512, else 8)\n"
            "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
@@ -134,7 +135,7 @@ int cmd_trace(int argc, char **argv)
             rs_options opt;
             rs_options_default(&opt);
             opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM
-                       : kernel == 3 ? RS_KERNEL_PACKET : RS_KERNEL_WIDE;
+                       : kernel == 3 ? RS_KERNEL_PACKET : kernel == 4 ? RS_KERNEL_WIDE : RS_KERNEL_WIDE_PACKET;
             opt.width = width;
             opt.single_below = single_below;
             opt.stream_size = stream_size;

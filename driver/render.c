@@ -79,7 +79,8 @@ static void trace(const rs_scene *s, const embree_ref *e, const render_cfg *c, c
     rs_options o;
     rs_options_default(&o);
     o.kernel = c->kernel == RK_SCALAR ? RS_KERNEL_SCALAR : c->kernel == RK_STREAM ? RS_KERNEL_STREAM
-             : c->kernel == RK_WIDE ? RS_KERNEL_WIDE : RS_KERNEL_PACKET;
+             : c->kernel == RK_WIDE ? RS_KERNEL_WIDE : c->kernel == RK_WIDE_PACKET ? RS_KERNEL_WIDE_PACKET
+             : RS_KERNEL_PACKET;
     o.width = c->width;
     o.isect = c->isect;
     o.robust_bounds = c->robust;
@@ -109,7 +110,7 @@ static void render_tile(const rs_scene *s, const embree_ref *e, const render_cfg
     trace(s, e, c, &w->prim, w->h1, pst);
     shade_ctx sc = *sc0;
     sc.stats = pst;
-    size_t nb = shade_spawn_bounces(&sc, &w->prim, w->h1, w->ids, c->kernel == RK_PACKET, &w->bounce, w->src, w->order);
+    size_t nb = shade_spawn_bounces(&sc, &w->prim, w->h1, w->ids, c->kernel == RK_PACKET || c->kernel == RK_WIDE_PACKET, &w->bounce, w->src, w->order);
     w->bounce.count = nb;
     trace(s, e, c, &w->bounce, w->h2, bst);
     for (size_t i = 0; i < n; i++) w->bounce_of[i] = UINT32_MAX;

@@ -12,7 +12,7 @@
 #include "raysift.h"
 #include "scene_data.h"
 
-typedef enum render_kernel { RK_SCALAR = 0, RK_STREAM, RK_PACKET, RK_EMBREE, RK_WIDE } render_kernel;
+typedef enum render_kernel { RK_SCALAR = 0, RK_STREAM, RK_PACKET, RK_EMBREE, RK_WIDE, RK_WIDE_PACKET } render_kernel;
 
 typedef struct render_cfg {
     int w, h, spp, tile;        /* resolution, samples per pixel, tile size */

@@ -123,10 +123,13 @@ typedef enum rs_kernel {
     RS_KERNEL_STREAM = 1,  /* SIMD stream filtering (Wald et al. 2007) */
     RS_KERNEL_PACKET = 2,  /* SIMD packets of W consecutive rays (the paper's baseline); the
                               caller orders rays so that a packet is a pixel block */
-    RS_KERNEL_WIDE = 3     /* stream filtering over a W-ary tree: each W-ray group tested against
+    RS_KERNEL_WIDE = 3,    /* stream filtering over a W-ary tree: each W-ray group tested against
                               every child box in one pass (Tsakok 2009); substreams smaller
                               than single_below continue one ray at a time, each ray against
                               all W children at once (Benthin et al. 2012) */
+    RS_KERNEL_WIDE_PACKET = 4 /* packets of W consecutive rays over the W-ary tree, every child
+                              tested against the packet (for coherent rays laid out as pixel
+                              blocks, like the packet kernel) */
 } rs_kernel;
 
 /* SIMD-efficiency and work counters (definitions in docs/performance.md). A W-wide

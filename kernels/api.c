@@ -33,6 +33,7 @@ static const kernel_set scalar_set = SET(scalar, 1);
 static const kernel_set stream_sets[3] = { SET(stream, 4), SET(stream, 8), SET(stream, 16) };
 static const kernel_set packet_sets[3] = { SET(packet, 4), SET(packet, 8), SET(packet, 16) };
 static const kernel_set wide_sets[3] = { SET(wide, 4), SET(wide, 8), SET(wide, 16) };
+static const kernel_set wide_packet_sets[3] = { SET(wide_packet, 4), SET(wide_packet, 8), SET(wide_packet, 16) };
 
 static void add_stats(rs_stats *to, const rs_stats *from)
 {
@@ -61,14 +62,15 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     case RS_KERNEL_STREAM: ks = &stream_sets[wi]; break;
     case RS_KERNEL_PACKET: ks = &packet_sets[wi]; break;
     case RS_KERNEL_WIDE: ks = &wide_sets[wi]; break;
+    case RS_KERNEL_WIDE_PACKET: ks = &wide_packet_sets[wi]; break;
     default: return RS_ERR_ARGUMENT;
     }
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, o.stream_size ? o.stream_size : 65536,
                          o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL };
-    if (o.kernel == RS_KERNEL_WIDE && s->nodes) {
+    if ((o.kernel == RS_KERNEL_WIDE || o.kernel == RS_KERNEL_WIDE_PACKET) && s->nodes) {
         cfg.wide = rs_scene_wide(s, o.width);
-        /* no memory for the wide tree: the binary stream kernel gives the same answers */
-        if (!cfg.wide) ks = &stream_sets[wi];
+        /* no memory for the wide tree: the binary kernels give the same answers */
+        if (!cfg.wide) ks = o.kernel == RS_KERNEL_WIDE ? &stream_sets[wi] : &packet_sets[wi];
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
     /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet

@@ -63,6 +63,9 @@ RS_DECLARE_KERNELS(packet, 16)
 RS_DECLARE_KERNELS(wide, 4)
 RS_DECLARE_KERNELS(wide, 8)
 RS_DECLARE_KERNELS(wide, 16)
+RS_DECLARE_KERNELS(wide_packet, 4)
+RS_DECLARE_KERNELS(wide_packet, 8)
+RS_DECLARE_KERNELS(wide_packet, 16)
 
 /* Writes the miss record. */
 static inline void rs_hit_miss(rs_hit *h)

@@ -120,20 +120,8 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
         } else {
             r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
             vint kp = vgatheri(w->kpack, idx);
-            unsigned act = vmovemask(lanes);
-            if ((vmovemask(kp == vspliti(VLANE(kp, 0))) & act) == act) {
-                /* every lane has the same watertight axes (coherent rays): permute the
-                   origin once and each triangle once, not per lane */
-                int32_t k0 = VLANE(kp, 0);
-                const int perm[3] = { k0 & 3, (k0 >> 2) & 3, (k0 >> 4) & 3 };
-                const vfloat o[3] = { r.ox, r.oy, r.oz };
-                r.ox = o[perm[0]]; r.oy = o[perm[1]]; r.oz = o[perm[2]];
-                r.kx = vspliti(0); r.ky = vspliti(1); r.kz = vspliti(2);
-                hitany = leaf_intersect_perm(s, first, count, &r, lanes, 0, any, m, st, &tf, &best, perm);
-            } else {
-                r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
-                hitany = leaf_intersect(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
-            }
+            r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+            hitany = leaf_intersect_shared(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
         }
         unsigned bits = vmovemask(hitany);
         if (any) w->finished += (size_t)__builtin_popcount(bits);

@@ -42,6 +42,8 @@ static const kconf kconfs[] = {
     { RS_KERNEL_WIDE, 16, "wide-stream W=16", 1 },
     { RS_KERNEL_WIDE, 4, "wide-single W=4", SIZE_MAX }, { RS_KERNEL_WIDE, 8, "wide-single W=8", SIZE_MAX },
     { RS_KERNEL_WIDE, 16, "wide-single W=16", SIZE_MAX },
+    { RS_KERNEL_WIDE_PACKET, 4, "wide-packet W=4", 0 }, { RS_KERNEL_WIDE_PACKET, 8, "wide-packet W=8", 0 },
+    { RS_KERNEL_WIDE_PACKET, 16, "wide-packet W=16", 0 },
 };
 #define NKCONF ((int)(sizeof kconfs / sizeof *kconfs))
 

@@ -42,9 +42,9 @@ static void check_scene(const char *arg, int res)
     size_t npx = (size_t)res * (size_t)res;
     render_result ref;
     if (!ok(render_with(s, NULL, &sd, RK_SCALAR, 16, 2, res, &ref) == 0, "%s: scalar render", arg)) return;
-    const render_kernel ks[3] = { RK_STREAM, RK_PACKET, RK_WIDE };
-    const char *kn[3] = { "stream", "packet", "wide" };
-    for (int k = 0; k < 3; k++)
+    const render_kernel ks[4] = { RK_STREAM, RK_PACKET, RK_WIDE, RK_WIDE_PACKET };
+    const char *kn[4] = { "stream", "packet", "wide", "wide-packet" };
+    for (int k = 0; k < 4; k++)
         for (unsigned w = 4; w <= 16; w *= 2) {
             render_result r;
             render_with(s, NULL, &sd, ks[k], w, 2, res, &r);

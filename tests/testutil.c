@@ -113,8 +113,9 @@ int tu_fast(void)
 void test_kind_options(rs_options *o, int kind, unsigned w)
 {
     static const rs_kernel k[TEST_KINDS] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET,
-                                             RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE };
-    static const size_t sb[TEST_KINDS] = { 0, 0, 0, 1, SIZE_MAX, 0 };
+                                             RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE,
+                                             RS_KERNEL_WIDE_PACKET };
+    static const size_t sb[TEST_KINDS] = { 0, 0, 0, 1, SIZE_MAX, 0, 0 };
     rs_options_default(o);
     o->kernel = k[kind];
     o->width = w;
@@ -123,6 +124,7 @@ void test_kind_options(rs_options *o, int kind, unsigned w)
 
 const char *test_kind_name(int kind)
 {
-    static const char *const n[TEST_KINDS] = { "scalar", "stream", "packet", "wide-stream", "wide-single", "wide" };
+    static const char *const n[TEST_KINDS] = { "scalar", "stream", "packet", "wide-stream", "wide-single", "wide",
+                                                 "wide-packet" };
     return kind >= 0 && kind < TEST_KINDS ? n[kind] : "?";
 }

@@ -28,8 +28,8 @@ int tu_fast(void);
 
 /* Every kernel configuration the tests run, by index 0..TEST_KINDS-1: scalar, stream,
    packet, wide (stream phase only: single_below = 1), wide (single-ray phase only:
-   single_below = SIZE_MAX), wide (default threshold). */
-#define TEST_KINDS 6
+   single_below = SIZE_MAX), wide (default threshold), wide packets. */
+#define TEST_KINDS 7
 /* Default options with configuration kind at width w. */
 void test_kind_options(rs_options *o, int kind, unsigned w);
 /* A short name of configuration kind ("wide-single" ...). */

@@ -38,10 +38,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     }
     rs_rays r = { c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7] };
     rs_hit *h = malloc(n * sizeof *h), *g = malloc(n * sizeof *g);
-    const rs_kernel kinds[6] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET,
-                                 RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE };
-    const size_t single[6] = { 0, 0, 0, 1, SIZE_MAX, 0 };
-    for (int k = 0; k < 6; k++)
+    const rs_kernel kinds[7] = { RS_KERNEL_SCALAR, RS_KERNEL_STREAM, RS_KERNEL_PACKET,
+                                 RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE, RS_KERNEL_WIDE_PACKET };
+    const size_t single[7] = { 0, 0, 0, 1, SIZE_MAX, 0, 0 };
+    for (int k = 0; k < 7; k++)
         for (unsigned w = 4; w <= 16; w *= 2) {
             rs_options o;
             rs_options_default(&o);

@@ -1,0 +1,138 @@
+/* Packet traversal of the wide tree: W consecutive rays (the caller lays them out as pixel
+ * blocks: 2x2 at W = 4, 4x2 at W = 8, 4x4 at W = 16) traverse the W-ary tree of
+ * bvh_wide.h together with an active mask, the arrangement of Embree's coherent packet
+ * calls (Wald, Benthin & Boulos 2008 for the wide nodes). At a node every child box is
+ * tested against the packet (one W-lane operation per child); the children some active
+ * ray hits are visited nearest first by the smallest entry distance among their rays,
+ * each with the mask of the rays that hit it. The rays stay in registers from the root to
+ * the last leaf: no gathers and no compaction, which is what coherent rays need; for
+ * incoherent rays the masks empty quickly and the stream kernels are the better choice.
+ * Compiled once per width and once more with the counters (stats.h). */
+#include "box_test.h"
+#include "leaf.h"
+#include "scene.h"
+#include "stats.h"
+
+typedef struct wpframe {
+    uint32_t child, count; /* inner node (count 0) or leaf triangles */
+    float t;               /* smallest entry distance of the rays in mask */
+    unsigned mask;
+} wpframe;
+
+/* Node k of the tree of arity W. */
+static inline const uint32_t *wnode(const rs_wbvh *t, uint32_t k)
+{
+    return t->nodes + (size_t)k * RS_WNODE_WORDS(RS_W);
+}
+
+/* The smallest lane (no NaN among the lanes). */
+static inline float vhmin(vfloat x)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return _mm512_reduce_min_ps((__m512)x);
+#else
+    float m = VLANE(x, 0);
+    for (int i = 1; i < RS_W; i++) m = VLANE(x, i) < m ? VLANE(x, i) : m;
+    return m;
+#endif
+}
+
+/* Lane mask (0/-1 per lane) of the bits. */
+static inline vmask lanes_of(unsigned bits)
+{
+    return ((vspliti((int32_t)bits) >> viota()) & 1) != 0;
+}
+
+static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *rays, size_t b, int m,
+                         rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
+    (void)st;
+    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
+    vray r;
+    vmask valid = ray_load_group(src, b, m, &r);
+    vfloat tf = r.tfar;
+    leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
+    const vmask nx = r.ix < 0.0f, ny = r.iy < 0.0f, nz = r.iz < 0.0f;
+    /* when the packet's rays share their direction signs (coherent rays), the near and far
+       planes are chosen once per packet instead of per lane */
+    const unsigned vb = vmovemask(valid);
+    const unsigned sxb = vmovemask(nx) & vb, syb = vmovemask(ny) & vb, szb = vmovemask(nz) & vb;
+    const int uniform = (sxb == 0 || sxb == vb) && (syb == 0 || syb == vb) && (szb == 0 || szb == vb);
+    const int plane[6] = { sxb ? 3 : 0, sxb ? 0 : 3, syb ? 4 : 1, syb ? 1 : 4, szb ? 5 : 2, szb ? 2 : 5 };
+    if (t && vany(valid)) {
+        /* each level of the tree leaves at most W - 1 entries behind */
+        wpframe stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
+        int sp = 0;
+        stack[sp++] = (wpframe){ 0, 0, -__builtin_inff(), vmovemask(valid) };
+        while (sp > 0) {
+            wpframe f = stack[--sp];
+            vmask mask = lanes_of(f.mask);
+            /* rays whose hit is nearer than the entry, or that finished (any hit), leave */
+            mask = mask & (tf * vsel(tf >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN)) >= f.t);
+            unsigned bits = vmovemask(mask);
+            if (!bits) continue;
+            int active = __builtin_popcount(bits);
+            (void)active;
+            RS_COUNT(st, nodes_active, active);
+            if (f.count > 0) {
+                leaf_intersect_shared(s, f.child, f.count, &r, mask, mt, any, active, st, &tf, &best);
+                continue;
+            }
+            const uint32_t *nd = wnode(t, f.child);
+            const float *bx = (const float *)nd;
+            int first = sp;
+            for (int c = 0; c < RS_W; c++) {
+                if (!(bx[c] <= bx[3 * RS_W + c])) break; /* unused slots come last */
+                vfloat te;
+                vmask h;
+                if (uniform) {
+                    h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
+                                        vsplat(bx[plane[0] * RS_W + c]), vsplat(bx[plane[1] * RS_W + c]),
+                                        vsplat(bx[plane[2] * RS_W + c]), vsplat(bx[plane[3] * RS_W + c]),
+                                        vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust, &te);
+                } else {
+                    vfloat x0 = vsplat(bx[c]), y0 = vsplat(bx[RS_W + c]), z0 = vsplat(bx[2 * RS_W + c]);
+                    vfloat x1 = vsplat(bx[3 * RS_W + c]), y1 = vsplat(bx[4 * RS_W + c]), z1 = vsplat(bx[5 * RS_W + c]);
+                    h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
+                                        vsel(nx, x1, x0), vsel(nx, x0, x1), vsel(ny, y1, y0), vsel(ny, y0, y1),
+                                        vsel(nz, z1, z0), vsel(nz, z0, z1), robust, &te);
+                }
+                h = h & mask;
+                RS_COUNT(st, box_ops, 1);
+                RS_COUNT(st, box_issued, RS_W);
+                RS_COUNT(st, box_active, active);
+                unsigned hb = vmovemask(h);
+                if (!hb) continue;
+                /* the packet's entry: the smallest entry distance among the rays that hit */
+                float tmin = vhmin(vsel(h, te, vsplat(__builtin_inff())));
+                int k = sp++;
+                while (k > first && stack[k - 1].t < tmin) { stack[k] = stack[k - 1]; k--; }
+                stack[k] = (wpframe){ nd[6 * RS_W + c], nd[7 * RS_W + c], tmin, hb };
+            }
+        }
+    }
+    for (int i = 0; i < m; i++) {
+        rs_hit *h = &hits[b + (size_t)i];
+        if (VLANE(best.prim, i) == (int32_t)RS_INVALID) {
+            rs_hit_miss(h);
+        } else {
+            h->t = VLANE(best.t, i) * VLANE(r.tscale, i);
+            h->u = VLANE(best.u, i);
+            h->v = VLANE(best.v, i);
+            h->prim = (uint32_t)VLANE(best.prim, i);
+        }
+    }
+}
+
+static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
+                const rs_trace_cfg *cfg, int any, rs_stats *st)
+{
+    for (size_t b = begin; b < end; b += RS_W) {
+        int m = end - b < (size_t)RS_W ? (int)(end - b) : RS_W;
+        trace_packet(s, cfg->wide, rays, b, m, hits, cfg, any, st);
+    }
+    RS_COUNT(st, rays, end - begin);
+}
+
+RS_DEFINE_ENTRY_POINTS(wide_packet)
