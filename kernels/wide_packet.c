@@ -107,7 +107,13 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 /* the packet's entry: the smallest entry distance among the rays that hit */
                 float tmin = vhmin(vsel(h, te, vsplat(__builtin_inff())));
                 int k = sp++;
-                while (k > first && stack[k - 1].t < tmin) { stack[k] = stack[k - 1]; k--; }
+                /* any hit: leaf children first (they can finish rays), then nearest */
+                int leaf = any && nd[7 * RS_W + c] > 0;
+                while (k > first && (leaf ? (stack[k - 1].count == 0 || stack[k - 1].t < tmin)
+                                          : ((!any || stack[k - 1].count == 0) && stack[k - 1].t < tmin))) {
+                    stack[k] = stack[k - 1];
+                    k--;
+                }
                 stack[k] = (wpframe){ nd[6 * RS_W + c], nd[7 * RS_W + c], tmin, hb };
             }
         }
