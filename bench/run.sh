@@ -125,7 +125,7 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k
 echo
 echo "## 2. Throughput against Embree"
 echo
-echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels run 65,536-ray streams; wide8-nosingle / wide8-single are the wide kernel's stream phase alone and its single-ray phase alone. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
+echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels run 65,536-ray streams; wide8-single is the wide kernel's single-ray phase alone (every ray one at a time from the root; the default never switches). widepacket: packets over the wide tree. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
 echo
 echo "### Best raysift kernel against Embree's best call (2 threads)"
 echo
