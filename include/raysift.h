@@ -61,7 +61,9 @@ typedef struct rs_build_options {
     unsigned max_leaf_size; /* largest leaf; 0 = default 4 (range 1..255) */
     unsigned bins;          /* binned-SAH bins per axis; 0 = default 32 (range 2..256) */
     unsigned threads;       /* build threads (OpenMP); 0 = default 2 */
-    float traversal_cost;   /* SAH cost of one node visit relative to one triangle test; 0 = 2.0 (default: measured best for the wide kernel, docs/performance.md) */
+    float traversal_cost;   /* SAH cost of one node visit relative to one triangle test;
+                               0 = default 2.0 (measured best for the wide kernel,
+                               docs/performance.md) */
 } rs_build_options;
 
 /* Fills *opt with the defaults. */
