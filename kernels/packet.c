@@ -2,12 +2,26 @@
  * (the caller lays them out as 2x2 pixels at W = 4, 4x2 at W = 8, 4x4 at W = 16) traverse
  * the BVH together with an active mask. A packet visits a node if any active ray hits its
  * box; children are visited near-first by the direction of the packet's first active ray
- * along the split axis; at a leaf every triangle is tested against the whole packet.
+ * along the split axis; at a leaf every triangle is tested against the whole packet. When
+ * the packet's rays share their direction signs the slab planes are chosen once per packet,
+ * and when they share their watertight axes the triangles are permuted once (leaf.h).
  * Compiled once per width and once more with the counters (stats.h). */
 #include "box_test.h"
 #include "scene.h"
 #include "stats.h"
 #include "leaf.h"
+
+/* The packet against one box: planes by each lane's signs, or once for the packet when its
+   rays share them (uniform; neg[a] = the shared sign of axis a is negative). */
+static inline vmask packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *neg,
+                               int robust, vfloat *te)
+{
+    if (!uniform) return box_test(r, tf, n->bmin, n->bmax, robust, te);
+    const float *lo[2] = { n->bmin, n->bmax };
+    return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tf,
+                           vsplat(lo[neg[0]][0]), vsplat(lo[!neg[0]][0]), vsplat(lo[neg[1]][1]),
+                           vsplat(lo[!neg[1]][1]), vsplat(lo[neg[2]][2]), vsplat(lo[!neg[2]][2]), robust, te);
+}
 
 typedef struct pframe {
     uint32_t node;
@@ -23,6 +37,13 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     vray r;
     vmask valid = ray_load_group(src, b, m, &r);
     vfloat tf = r.tfar;
+    /* when the packet's rays share their direction signs (coherent rays), the near and far
+       planes are chosen once per packet instead of per lane */
+    const unsigned vb = vmovemask(valid);
+    const unsigned sxb = vmovemask(r.ix < 0.0f) & vb, syb = vmovemask(r.iy < 0.0f) & vb;
+    const unsigned szb = vmovemask(r.iz < 0.0f) & vb;
+    const int uniform = (sxb == 0 || sxb == vb) && (syb == 0 || syb == vb) && (szb == 0 || szb == vb);
+    const int neg[3] = { sxb != 0, syb != 0, szb != 0 };
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     if (s->nodes && vany(valid)) {
         pframe stack[RS_BVH_MAX_DEPTH + 2];
@@ -43,13 +64,13 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
             RS_COUNT(st, nodes_active, active);
             const rs_node *nd = &s->nodes[f.node];
             if (nd->count > 0) {
-                leaf_intersect(s, nd->index, nd->count, &r, f.mask, mt, any, active, st, &tf, &best);
+                leaf_intersect_shared(s, nd->index, nd->count, &r, f.mask, mt, any, active, st, &tf, &best);
                 continue;
             }
             const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
             vfloat tl, tr;
-            vmask hl = box_test(&r, tf, l->bmin, l->bmax, robust, &tl) & f.mask;
-            vmask hr = box_test(&r, tf, rn->bmin, rn->bmax, robust, &tr) & f.mask;
+            vmask hl = packet_box(&r, tf, l, uniform, neg, robust, &tl) & f.mask;
+            vmask hr = packet_box(&r, tf, rn, uniform, neg, robust, &tr) & f.mask;
             RS_COUNT(st, box_ops, 2);
             RS_COUNT(st, box_issued, 2 * RS_W);
             RS_COUNT(st, box_active, 2 * active);
