@@ -216,10 +216,11 @@ static inline int children_used(const uint32_t *nd)
 }
 
 /* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
-   (stride >= n + RS_W), their count to cnt[c] and their summed entry distance to tsum[c]. */
+   (stride >= n + RS_W), their count to cnt[c] and, for closest hit, their summed entry
+   distance to tsum[c]. */
 static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, const int32_t *in,
                             size_t n, int32_t *out, size_t stride, size_t *cnt, float *tsum,
-                            int robust, rs_stats *st)
+                            int robust, int any, rs_stats *st)
 {
     const float *f = (const float *)nd;
     const vint iota = viota();
@@ -250,7 +251,7 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
                                         vsel(nx, bx1, bx0), vsel(nx, bx0, bx1), vsel(ny, by1, by0),
                                         vsel(ny, by0, by1), vsel(nz, bz1, bz0), vsel(nz, bz0, bz1),
                                         robust, &te) & lanes;
-            acc[c] = acc[c] + vsel(hit, te, vsplat(0.0f));
+            if (!any) acc[c] = acc[c] + vsel(hit, te, vsplat(0.0f)); /* any hit orders by count */
             cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], idx, vmovemask(hit));
         }
         RS_COUNT(st, box_ops, nc);
@@ -372,7 +373,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             int32_t *out = w->pool + top;
             size_t cnt[RS_W];
             float tsum[RS_W];
-            filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, st);
+            filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, any, st);
             /* pack the child substreams contiguously, then push them in decreasing key
                order (the smallest key is visited first) */
             size_t pos = top, k = 0;
