@@ -18,7 +18,7 @@ BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC -fopenmp $(SAN)
 # Kernels: no FMA contraction, IEEE semantics (NaN and signed zero matter); see kernels/simd.h.
 # -Wno-psabi: 32/64-byte vectors passed between static functions on targets without AVX
 # only change an internal calling convention (the compiler splits them); nothing crosses the API.
-KFLAGS   := $(EXTRA_KFLAGS) -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
+KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
 DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)

@@ -66,6 +66,22 @@ static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, 
     return tmin <= tmax;
 }
 
+/* 1 when the lanes in valid share the sign of each inverse direction component (coherent
+   rays: a packet can then choose its near and far planes once, not per lane); neg[a] = 1
+   where the shared sign of axis a is negative. */
+static inline int shared_signs(const vray *r, vmask valid, int neg[3])
+{
+    const unsigned vb = vmovemask(valid);
+    const unsigned sb[3] = { vmovemask(r->ix < 0.0f) & vb, vmovemask(r->iy < 0.0f) & vb,
+                             vmovemask(r->iz < 0.0f) & vb };
+    int uniform = 1;
+    for (int a = 0; a < 3; a++) {
+        neg[a] = sb[a] != 0;
+        uniform &= sb[a] == 0 || sb[a] == vb;
+    }
+    return uniform;
+}
+
 /* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
    *tentry receives the entry distance (scaled parametrisation). */
 static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, const float *bmax,

@@ -36,6 +36,12 @@ typedef struct rs_wbvh {
     unsigned arity;
 } rs_wbvh;
 
+/* Node k of t (RS_WNODE_WORDS(t->arity) words). */
+static inline const uint32_t *rs_wbvh_node(const rs_wbvh *t, uint32_t k)
+{
+    return t->nodes + (size_t)k * RS_WNODE_WORDS(t->arity);
+}
+
 /* Collapses the binary tree nodes[0..node_count) into arity-n nodes (n = 4, 8 or 16).
    Returns 0, or -1 if memory ran out (out then holds nothing to free). */
 int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out);

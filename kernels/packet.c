@@ -37,13 +37,8 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     vray r;
     vmask valid = ray_load_group(src, b, m, &r);
     vfloat tf = r.tfar;
-    /* when the packet's rays share their direction signs (coherent rays), the near and far
-       planes are chosen once per packet instead of per lane */
-    const unsigned vb = vmovemask(valid);
-    const unsigned sxb = vmovemask(r.ix < 0.0f) & vb, syb = vmovemask(r.iy < 0.0f) & vb;
-    const unsigned szb = vmovemask(r.iz < 0.0f) & vb;
-    const int uniform = (sxb == 0 || sxb == vb) && (syb == 0 || syb == vb) && (szb == 0 || szb == vb);
-    const int neg[3] = { sxb != 0, syb != 0, szb != 0 };
+    int neg[3];
+    const int uniform = shared_signs(&r, valid, neg);
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     if (s->nodes && vany(valid)) {
         pframe stack[RS_BVH_MAX_DEPTH + 2];
@@ -87,17 +82,7 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
             }
         }
     }
-    for (int i = 0; i < m; i++) {
-        rs_hit *h = &hits[b + (size_t)i];
-        if (best.prim[i] == (int32_t)RS_INVALID) {
-            rs_hit_miss(h);
-        } else {
-            h->t = best.t[i] * r.tscale[i];
-            h->u = best.u[i];
-            h->v = best.v[i];
-            h->prim = (uint32_t)best.prim[i];
-        }
-    }
+    packet_write_hits(&best, &r, b, m, hits);
 }
 
 static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,

@@ -24,12 +24,6 @@
 #include "box_test.h"
 #include "stream_ws.h"
 
-/* Node k of the tree: see bvh_wide.h for the layout. */
-static inline const uint32_t *wnode(const rs_wbvh *t, uint32_t k)
-{
-    return t->nodes + (size_t)k * RS_WNODE_WORDS(RS_W);
-}
-
 /* A child reference: inner node (count 0) or leaf triangles [first, first + count). */
 typedef struct wref {
     uint32_t child, count;
@@ -159,7 +153,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
             found |= leaf_one(s, &r, cur, mt, any, &tfar, &bt, &bu, &bv, &bp, st);
             if (any && found) break;
         } else {
-            const uint32_t *nd = wnode(t, cur.child);
+            const uint32_t *nd = rs_wbvh_node(t, cur.child);
             vfloat te;
             unsigned bits = children_one(&r, nd, tfar, robust, &te);
             RS_COUNT(st, box_ops, 1);
@@ -271,7 +265,7 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
     const char *p;
     size_t bytes;
     if (r.count == 0) {
-        p = (const char *)wnode(t, r.child);
+        p = (const char *)rs_wbvh_node(t, r.child);
         bytes = RS_WNODE_WORDS(RS_W) * 4;
     } else {
         p = (const char *)(s->tri_verts + 9 * (size_t)r.child);
@@ -365,7 +359,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 intersect_leaf(w, s, v.ref.child, v.ref.count, in, v.len, mt, any, st);
                 continue;
             }
-            const uint32_t *nd = wnode(t, v.ref.child);
+            const uint32_t *nd = rs_wbvh_node(t, v.ref.child);
             const int nc = children_used(nd);
             const size_t stride = v.len + RS_W;
             if (pool_reserve(w, top, (size_t)nc * stride)) { free(stack); return -1; }

@@ -19,12 +19,6 @@ typedef struct wpframe {
     unsigned mask;
 } wpframe;
 
-/* Node k of the tree of arity W. */
-static inline const uint32_t *wnode(const rs_wbvh *t, uint32_t k)
-{
-    return t->nodes + (size_t)k * RS_WNODE_WORDS(RS_W);
-}
-
 /* The smallest lane (no NaN among the lanes). */
 static inline float vhmin(vfloat x)
 {
@@ -54,12 +48,10 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
     vfloat tf = r.tfar;
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     const vmask nx = r.ix < 0.0f, ny = r.iy < 0.0f, nz = r.iz < 0.0f;
-    /* when the packet's rays share their direction signs (coherent rays), the near and far
-       planes are chosen once per packet instead of per lane */
-    const unsigned vb = vmovemask(valid);
-    const unsigned sxb = vmovemask(nx) & vb, syb = vmovemask(ny) & vb, szb = vmovemask(nz) & vb;
-    const int uniform = (sxb == 0 || sxb == vb) && (syb == 0 || syb == vb) && (szb == 0 || szb == vb);
-    const int plane[6] = { sxb ? 3 : 0, sxb ? 0 : 3, syb ? 4 : 1, syb ? 1 : 4, szb ? 5 : 2, szb ? 2 : 5 };
+    /* planes once per packet when its rays share their direction signs (box_test.h) */
+    int neg[3];
+    const int uniform = shared_signs(&r, valid, neg);
+    const int plane[6] = { neg[0] ? 3 : 0, neg[0] ? 0 : 3, neg[1] ? 4 : 1, neg[1] ? 1 : 4, neg[2] ? 5 : 2, neg[2] ? 2 : 5 };
     if (t && vany(valid)) {
         /* each level of the tree leaves at most W - 1 entries behind */
         wpframe stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
@@ -79,7 +71,7 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 leaf_intersect_shared(s, f.child, f.count, &r, mask, mt, any, active, st, &tf, &best);
                 continue;
             }
-            const uint32_t *nd = wnode(t, f.child);
+            const uint32_t *nd = rs_wbvh_node(t, f.child);
             const float *bx = (const float *)nd;
             int first = sp;
             for (int c = 0; c < RS_W; c++) {
@@ -118,17 +110,7 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
             }
         }
     }
-    for (int i = 0; i < m; i++) {
-        rs_hit *h = &hits[b + (size_t)i];
-        if (VLANE(best.prim, i) == (int32_t)RS_INVALID) {
-            rs_hit_miss(h);
-        } else {
-            h->t = VLANE(best.t, i) * VLANE(r.tscale, i);
-            h->u = VLANE(best.u, i);
-            h->v = VLANE(best.v, i);
-            h->prim = (uint32_t)VLANE(best.prim, i);
-        }
-    }
+    packet_write_hits(&best, &r, b, m, hits);
 }
 
 static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
