@@ -32,6 +32,8 @@ static void usage(void)
            "                     (binary tree) | packet | wide-packet (packets over the W-ary tree) |\n"
            "                     scalar | embree\n"
            "  --width W          SIMD width and packet block: 4 (2x2) | 8 (4x2) | 16 (4x4, default)\n"
+           "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
+           "                     (default 1: never) | always\n"
            "  --threads N        OpenMP threads over tiles, 1..256 (default 2)\n"
            "  --out F            image: .exr (linear float) or .png (sRGB 8-bit); default render.png\n"
            "  --depth-out F      primary hit distance (EXR: raw; PNG: scaled to the farthest hit)\n"
@@ -100,6 +102,10 @@ int cmd_render(int argc, char **argv)
             if (c.tile != 32 && c.tile != 64) cli_fail("render", "--tile expects 32 or 64, got '%s'", v);
         }
         else if (!strcmp(a, "--kernel")) c.kernel = (render_kernel)cli_choice("render", a, cli_value("render", argc, argv, &i), kernels);
+        else if (!strcmp(a, "--single-below")) {
+            const char *v = cli_value("render", argc, argv, &i);
+            c.single_below = !strcmp(v, "always") ? SIZE_MAX : (size_t)cli_uint("render", a, v, 1, 16777216);
+        }
         else if (!strcmp(a, "--width")) {
             const char *v = cli_value("render", argc, argv, &i);
             c.width = (unsigned)cli_uint("render", a, v, 4, 16);

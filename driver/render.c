@@ -82,6 +82,7 @@ static void trace(const rs_scene *s, const embree_ref *e, const render_cfg *c, c
              : c->kernel == RK_WIDE ? RS_KERNEL_WIDE : c->kernel == RK_WIDE_PACKET ? RS_KERNEL_WIDE_PACKET
              : RS_KERNEL_PACKET;
     o.width = c->width;
+    o.single_below = c->single_below;
     o.isect = c->isect;
     o.robust_bounds = c->robust;
     o.stream_size = rb->count ? rb->count : 1;

@@ -18,6 +18,7 @@ typedef struct render_cfg {
     int w, h, spp, tile;        /* resolution, samples per pixel, tile size */
     render_kernel kernel;
     unsigned width;             /* SIMD width (stream/packet), also the packet pixel block */
+    size_t single_below;        /* wide kernel: rs_options.single_below (0 = default) */
     unsigned threads;
     uint64_t seed;
     camera cam;
