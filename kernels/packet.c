@@ -33,9 +33,8 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
     (void)st;
-    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     vray r;
-    vmask valid = ray_load_group(src, b, m, &r);
+    vmask valid = ray_load_group(rays, b, m, &r);
     vfloat tf = r.tfar;
     int neg[3];
     const int uniform = shared_signs(&r, valid, neg);

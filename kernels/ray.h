@@ -15,6 +15,7 @@
 #ifndef RS_RAY_H
 #define RS_RAY_H
 
+#include "raysift.h"
 #include "simd.h"
 
 /* Directions with max |component| outside [2^-100, 2^100] are invalid (documented). */
@@ -96,8 +97,10 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
 #if RS_W > 1
 /* Loads and sets up rays [b, b+m) of the caller's SoA arrays (m <= RS_W) into one group;
    lanes >= m get a copy of ray b and are reported invalid. Returns the valid-lane mask. */
-static inline vmask ray_load_group(const float *const src[8], size_t b, int m, vray *out)
+static inline vmask ray_load_group(const rs_rays *rays, size_t b, int m, vray *out)
 {
+    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x,
+                                  rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     vfloat a[8];
     for (int k = 0; k < 8; k++) {
         if (m == RS_W) {

@@ -74,11 +74,10 @@ static int pool_reserve(stream_ws *w, size_t top, size_t need)
 static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
 {
     size_t k = 0;
-    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vray r;
-        vmask ok = ray_load_group(src, b + i, m, &r);
+        vmask ok = ray_load_group(rays, b + i, m, &r);
         vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
         vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
         vstore(w->sx + i, r.sx); vstore(w->sy + i, r.sy); vstore(w->sz + i, r.sz);
@@ -182,5 +181,14 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
         else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
     }
 }
+
+/* The entry points of a stream kernel whose static trace_stream traces one stream. */
+#define RS_DEFINE_STREAM_KERNEL(kind)                                                              \
+    static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,              \
+                    rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)                 \
+    {                                                                                            \
+        run_streams(s, rays, begin, end, hits, cfg, any, st, trace_stream);                      \
+    }                                                                                            \
+    RS_DEFINE_ENTRY_POINTS(kind)
 
 #endif /* RS_STREAM_WS_H */

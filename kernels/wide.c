@@ -396,10 +396,4 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
     return 0;
 }
 
-static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
-                const rs_trace_cfg *cfg, int any, rs_stats *st)
-{
-    run_streams(s, rays, begin, end, hits, cfg, any, st, trace_stream);
-}
-
-RS_DEFINE_ENTRY_POINTS(wide)
+RS_DEFINE_STREAM_KERNEL(wide)

@@ -42,9 +42,8 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
     (void)st;
-    const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x, rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
     vray r;
-    vmask valid = ray_load_group(src, b, m, &r);
+    vmask valid = ray_load_group(rays, b, m, &r);
     vfloat tf = r.tfar;
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     const vmask nx = r.ix < 0.0f, ny = r.iy < 0.0f, nz = r.iz < 0.0f;
