@@ -39,14 +39,18 @@ static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax)
     *tmax = vmin(tf, *tmax);
 }
 
-/* The slab test on near planes (lx, ly, lz) and far planes (hx, hy, hz) already chosen by
-   the sign of the inverse direction: lanes whose segment [tnear, tfar] meets the box;
-   *tentry receives the entry distance. Written once for both arrangements: W rays against
-   one box (box_test) and one ray against W boxes (the wide kernel). */
-static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
-                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
-                                    vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
-                                    int robust, vfloat *tentry)
+/* The slab distances on near planes (lx, ly, lz) and far planes (hx, hy, hz) already
+   chosen by the sign of the inverse direction: entry *tmin and exit *tmax of the segment
+   [tnear, tfar] clipped to the box (it meets the box where *tmin <= *tmax). Robust mode
+   enlarges the exit by Ize's factor. nonneg: the caller knows every lane's tnear >= 0;
+   then an exit below zero misses whatever its factor (the entry is >= tnear >= 0), so
+   the factor for a negative exit is never needed and RS_FAR_UP alone gives the same
+   hit and the same entry. Written once for both arrangements: W rays against one box and
+   one ray against W boxes. */
+static inline void box_slabs(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
+                             vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
+                             vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
+                             int robust, int nonneg, vfloat *tentry, vfloat *texit)
 {
     vfloat tmin = tnear, tmax = tfar;
     if (robust) {
@@ -56,14 +60,28 @@ static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, 
         /* Ize's factor on the smallest far distance, the ray's tfar included: a near
            distance rounded up may exceed a tfar that equals the exact entry (a hit exactly
            at tfar on the box's face); enlarging every far bound keeps the test conservative */
-        tmax = tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
+        tmax = nonneg ? tmax * RS_FAR_UP
+                      : tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
     } else {
         box_slab(lx * ix - oix, hx * ix - oix, &tmin, &tmax);
         box_slab(ly * iy - oiy, hy * iy - oiy, &tmin, &tmax);
         box_slab(lz * iz - oiz, hz * iz - oiz, &tmin, &tmax);
     }
     *tentry = tmin;
-    return tmin <= tmax;
+    *texit = tmax;
+}
+
+/* The slab test (box_slabs; nonneg as there, 0 when unknown): lanes whose segment
+   [tnear, tfar] meets the box; *tentry receives the entry distance. */
+static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
+                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
+                                    vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
+                                    int robust, int nonneg, vfloat *tentry)
+{
+    vfloat texit;
+    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, lx, hx, ly, hy, lz, hz, robust,
+              nonneg, tentry, &texit);
+    return *tentry <= texit;
 }
 
 /* 1 when the lanes in valid share the sign of each inverse direction component (coherent
@@ -83,16 +101,16 @@ static inline int shared_signs(const vray *r, vmask valid, int neg[3])
 }
 
 /* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
-   *tentry receives the entry distance (scaled parametrisation). */
+   *tentry receives the entry distance (scaled parametrisation); nonneg as in box_slabs. */
 static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, const float *bmax,
-                             int robust, vfloat *tentry)
+                             int robust, int nonneg, vfloat *tentry)
 {
     vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
     vfloat lx = vsel(nx, vsplat(bmax[0]), vsplat(bmin[0])), hx = vsel(nx, vsplat(bmin[0]), vsplat(bmax[0]));
     vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
     vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
     return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear,
-                           tfar, lx, hx, ly, hy, lz, hz, robust, tentry);
+                           tfar, lx, hx, ly, hy, lz, hz, robust, nonneg, tentry);
 }
 
 #endif /* RS_BOX_TEST_H */

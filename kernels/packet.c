@@ -14,13 +14,13 @@
 /* The packet against one box: planes by each lane's signs, or once for the packet when its
    rays share them (uniform; neg[a] = the shared sign of axis a is negative). */
 static inline vmask packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *neg,
-                               int robust, vfloat *te)
+                               int robust, int nonneg, vfloat *te)
 {
-    if (!uniform) return box_test(r, tf, n->bmin, n->bmax, robust, te);
+    if (!uniform) return box_test(r, tf, n->bmin, n->bmax, robust, nonneg, te);
     const float *lo[2] = { n->bmin, n->bmax };
     return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tf,
                            vsplat(lo[neg[0]][0]), vsplat(lo[!neg[0]][0]), vsplat(lo[neg[1]][1]),
-                           vsplat(lo[!neg[1]][1]), vsplat(lo[neg[2]][2]), vsplat(lo[!neg[2]][2]), robust, te);
+                           vsplat(lo[!neg[1]][1]), vsplat(lo[neg[2]][2]), vsplat(lo[!neg[2]][2]), robust, nonneg, te);
 }
 
 typedef struct pframe {
@@ -38,12 +38,13 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     vfloat tf = r.tfar;
     int neg[3];
     const int uniform = shared_signs(&r, valid, neg);
+    const int nonneg = vall(r.tnear >= 0.0f); /* invalid lanes have tnear = +inf */
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
     if (s->nodes && vany(valid)) {
         pframe stack[RS_BVH_MAX_DEPTH + 2];
         int sp = 0;
         vfloat te;
-        vmask root = box_test(&r, tf, s->nodes[0].bmin, s->nodes[0].bmax, robust, &te) & valid;
+        vmask root = box_test(&r, tf, s->nodes[0].bmin, s->nodes[0].bmax, robust, nonneg, &te) & valid;
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
@@ -63,8 +64,8 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
             }
             const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
             vfloat tl, tr;
-            vmask hl = packet_box(&r, tf, l, uniform, neg, robust, &tl) & f.mask;
-            vmask hr = packet_box(&r, tf, rn, uniform, neg, robust, &tr) & f.mask;
+            vmask hl = packet_box(&r, tf, l, uniform, neg, robust, nonneg, &tl) & f.mask;
+            vmask hr = packet_box(&r, tf, rn, uniform, neg, robust, nonneg, &tr) & f.mask;
             RS_COUNT(st, box_ops, 2);
             RS_COUNT(st, box_issued, 2 * RS_W);
             RS_COUNT(st, box_active, 2 * active);

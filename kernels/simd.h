@@ -57,11 +57,32 @@ typedef float vfloat __attribute__((vector_size(4 * RS_W)));
 typedef int32_t vint __attribute__((vector_size(4 * RS_W)));
 typedef vint vmask; /* lanes 0 or -1 */
 #define VLANE(v, i) ((v)[i])
+/* Lane-wise m ? a : b. A mask blend where the target has AVX-512 (GCC's and/or form
+   became three xors per pair of selections in the wide kernel's child loop). */
 static inline vfloat vsel(vmask m, vfloat a, vfloat b)
 {
+#if RS_W == 16 && defined(__AVX512DQ__)
+    return (vfloat)_mm512_mask_blend_ps(_mm512_movepi32_mask((__m512i)m), (__m512)b, (__m512)a);
+#elif RS_W == 8 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vfloat)_mm256_mask_blend_ps(_mm256_movepi32_mask((__m256i)m), (__m256)b, (__m256)a);
+#elif RS_W == 4 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vfloat)_mm_mask_blend_ps(_mm_movepi32_mask((__m128i)m), (__m128)b, (__m128)a);
+#else
     return (vfloat)((m & (vint)a) | (~m & (vint)b));
+#endif
 }
-static inline vint vseli(vmask m, vint a, vint b) { return (m & a) | (~m & b); }
+static inline vint vseli(vmask m, vint a, vint b)
+{
+#if RS_W == 16 && defined(__AVX512DQ__)
+    return (vint)_mm512_mask_blend_epi32(_mm512_movepi32_mask((__m512i)m), (__m512i)b, (__m512i)a);
+#elif RS_W == 8 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vint)_mm256_mask_blend_epi32(_mm256_movepi32_mask((__m256i)m), (__m256i)b, (__m256i)a);
+#elif RS_W == 4 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vint)_mm_mask_blend_epi32(_mm_movepi32_mask((__m128i)m), (__m128i)b, (__m128i)a);
+#else
+    return (m & a) | (~m & b);
+#endif
+}
 /* Bit i set where lane i of m is set. */
 static inline unsigned vmovemask(vmask m)
 {
@@ -79,6 +100,36 @@ static inline unsigned vmovemask(vmask m)
 }
 static inline int vany(vmask m) { return vmovemask(m) != 0; }
 static inline int vall(vmask m) { return vmovemask(m) == (1u << RS_W) - 1u; }
+/* Bit i set where lane i is in lanes and a[i] <= b[i] (false for NaN): vmovemask(a <= b)
+   & lanes, computed straight into a mask register where the target has AVX-512 (GCC
+   otherwise turns the comparison's mask into a vector and back). */
+static inline unsigned vle_bits(vfloat a, vfloat b, unsigned lanes)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return (unsigned)_mm512_mask_cmp_ps_mask((__mmask16)lanes, (__m512)a, (__m512)b, _CMP_LE_OQ);
+#elif RS_W == 8 && defined(__AVX512VL__)
+    return (unsigned)_mm256_mask_cmp_ps_mask((__mmask8)lanes, (__m256)a, (__m256)b, _CMP_LE_OQ);
+#elif RS_W == 4 && defined(__AVX512VL__)
+    return (unsigned)_mm_mask_cmp_ps_mask((__mmask8)lanes, (__m128)a, (__m128)b, _CMP_LE_OQ);
+#else
+    return vmovemask(a <= b) & lanes;
+#endif
+}
+/* Lane i = a[i] where bit i of bits is set, else 0. */
+static inline vfloat vkeep(unsigned bits, vfloat a)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return (vfloat)_mm512_maskz_mov_ps((__mmask16)bits, (__m512)a);
+#elif RS_W == 8 && defined(__AVX512VL__)
+    return (vfloat)_mm256_maskz_mov_ps((__mmask8)bits, (__m256)a);
+#elif RS_W == 4 && defined(__AVX512VL__)
+    return (vfloat)_mm_maskz_mov_ps((__mmask8)bits, (__m128)a);
+#else
+    vfloat r;
+    for (int i = 0; i < RS_W; i++) r[i] = (bits >> i) & 1u ? a[i] : 0.0f;
+    return r;
+#endif
+}
 /* Broadcasts. The set1 intrinsics where the target has the width, because GCC may build
    the loop form lane by lane (vinsertps chains, measured in the wide kernel's single-ray
    loop); bit-exact either way (-0 stays -0). */

@@ -46,7 +46,7 @@ static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint id
     memset(&r, 0, sizeof r);
     gather_box(c->w, idx, robust, &r);
     vfloat te;
-    vmask hit = box_test(&r, vgather(c->w->rec + 7, idx << 3), c->node->bmin, c->node->bmax, robust, &te) & lanes;
+    vmask hit = box_test(&r, vgather(c->w->rec + 7, idx << 3), c->node->bmin, c->node->bmax, robust, 0, &te) & lanes;
     if (c->axis >= 0) { /* the sign of 1/d is the sign of d (-0 gives -inf): no extra gather */
         vfloat inv = c->axis == 0 ? r.ix : c->axis == 1 ? r.iy : r.iz;
         c->neg += (size_t)__builtin_popcount(vmovemask(hit & (inv < 0.0f)));

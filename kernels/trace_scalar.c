@@ -35,7 +35,7 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     int sp = 0;
     float te;
     RS_COUNT(st, box_ops, 1); RS_COUNT(st, box_issued, 1); RS_COUNT(st, box_active, 1);
-    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, robust, &te)) return;
+    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, robust, 0, &te)) return;
     stack[sp++] = (stack_entry){ 0, te };
     while (sp > 0) {
         stack_entry e = stack[--sp];
@@ -59,8 +59,8 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
         const rs_node *l = &s->nodes[n->index], *rn = l + 1;
         float tl, tr;
         RS_COUNT(st, box_ops, 2); RS_COUNT(st, box_issued, 2); RS_COUNT(st, box_active, 2);
-        int hl = box_test(&r, tfar, l->bmin, l->bmax, robust, &tl);
-        int hr = box_test(&r, tfar, rn->bmin, rn->bmax, robust, &tr);
+        int hl = box_test(&r, tfar, l->bmin, l->bmax, robust, 0, &tl);
+        int hr = box_test(&r, tfar, rn->bmin, rn->bmax, robust, 0, &tr);
         if (hl && hr) {
             if (tl <= tr) {
                 stack[sp++] = (stack_entry){ n->index + 1, tr };

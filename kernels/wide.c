@@ -36,6 +36,7 @@ typedef struct wref {
    direction, and its origin permuted to the watertight test's axes (kx, ky, kz). */
 typedef struct one_ray {
     vfloat ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear;
+    int nonneg;            /* tnear >= 0 (box_slabs) */
     int plane[6];          /* node arrays of the near x, far x, near y, far y, near z, far z planes */
     int k[3];              /* watertight axes kx, ky, kz */
     vfloat po[3], sx, sy, sz; /* origin in the permuted axes, shear constants */
@@ -47,6 +48,7 @@ static inline void load_one(const stream_ws *w, int32_t j, one_ray *r)
     const float *q = w->rec + 8 * (size_t)j;
     r->ox = vsplat(q[0]); r->oy = vsplat(q[1]); r->oz = vsplat(q[2]); r->tnear = vsplat(q[3]);
     r->ix = vsplat(q[4]); r->iy = vsplat(q[5]); r->iz = vsplat(q[6]);
+    r->nonneg = q[3] >= 0.0f;
     r->oix = vsplat(w->oix[j]); r->oiy = vsplat(w->oiy[j]); r->oiz = vsplat(w->oiz[j]);
     for (int a = 0; a < 3; a++) {
         int neg = q[4 + a] < 0.0f;
@@ -69,7 +71,7 @@ static inline unsigned children_one(const one_ray *r, const uint32_t *nd, float 
                                 r->tnear, vsplat(tfar), vload(f + r->plane[0] * RS_W),
                                 vload(f + r->plane[1] * RS_W), vload(f + r->plane[2] * RS_W),
                                 vload(f + r->plane[3] * RS_W), vload(f + r->plane[4] * RS_W),
-                                vload(f + r->plane[5] * RS_W), robust, te);
+                                vload(f + r->plane[5] * RS_W), robust, r->nonneg, te);
     return vmovemask(hit);
 }
 
@@ -209,6 +211,30 @@ static inline int children_used(const uint32_t *nd)
     return k;
 }
 
+/* Tests one gathered group (lanes in bits `lanes`) against the nc children of node f and
+   appends each child's survivors to its substream (see filter_children). nonneg: every
+   lane's tnear >= 0 (box_slabs); a constant in each call, so each variant is compiled
+   without the test. */
+static inline void filter_group(const float *f, int nc, vint idx, unsigned lanes, vfloat ox,
+                                vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz, vfloat oix,
+                                vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar, int32_t *out,
+                                size_t stride, size_t *cnt, vfloat *acc, int robust, int nonneg,
+                                int any)
+{
+    vmask nx = ix < 0.0f, ny = iy < 0.0f, nz = iz < 0.0f;
+    for (int c = 0; c < nc; c++) {
+        vfloat bx0 = vsplat(f[c]), by0 = vsplat(f[RS_W + c]), bz0 = vsplat(f[2 * RS_W + c]);
+        vfloat bx1 = vsplat(f[3 * RS_W + c]), by1 = vsplat(f[4 * RS_W + c]), bz1 = vsplat(f[5 * RS_W + c]);
+        vfloat te, tx;
+        box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, bx1, bx0),
+                  vsel(nx, bx0, bx1), vsel(ny, by1, by0), vsel(ny, by0, by1), vsel(nz, bz1, bz0),
+                  vsel(nz, bz0, bz1), robust, nonneg, &te, &tx);
+        unsigned hit = vle_bits(te, tx, lanes);
+        if (!any) acc[c] = acc[c] + vkeep(hit, te); /* any hit orders by count */
+        cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], idx, hit);
+    }
+}
+
 /* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
    (stride >= n + RS_W), their count to cnt[c] and, for closest hit, their summed entry
    distance to tsum[c]. */
@@ -224,6 +250,7 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vmask lanes = iota < m;
+        unsigned lane_bits = vmovemask(lanes);
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         vint i8 = idx << 3;
         vfloat ix = vgather(w->rec + 4, i8), iy = vgather(w->rec + 5, i8), iz = vgather(w->rec + 6, i8);
@@ -236,18 +263,13 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
             oix = vgather(w->oix, idx); oiy = vgather(w->oiy, idx); oiz = vgather(w->oiz, idx);
             ox = oy = oz = vsplat(0.0f);
         }
-        vmask nx = ix < 0.0f, ny = iy < 0.0f, nz = iz < 0.0f;
-        for (int c = 0; c < nc; c++) {
-            vfloat bx0 = vsplat(f[c]), by0 = vsplat(f[RS_W + c]), bz0 = vsplat(f[2 * RS_W + c]);
-            vfloat bx1 = vsplat(f[3 * RS_W + c]), by1 = vsplat(f[4 * RS_W + c]), bz1 = vsplat(f[5 * RS_W + c]);
-            vfloat te;
-            vmask hit = box_test_planes(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar,
-                                        vsel(nx, bx1, bx0), vsel(nx, bx0, bx1), vsel(ny, by1, by0),
-                                        vsel(ny, by0, by1), vsel(nz, bz1, bz0), vsel(nz, bz0, bz1),
-                                        robust, &te) & lanes;
-            if (!any) acc[c] = acc[c] + vsel(hit, te, vsplat(0.0f)); /* any hit orders by count */
-            cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], idx, vmovemask(hit));
-        }
+        /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
+        if (vall(tnear >= 0.0f))
+            filter_group(f, nc, idx, lane_bits, ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar,
+                         out, stride, cnt, acc, robust, 1, any);
+        else
+            filter_group(f, nc, idx, lane_bits, ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar,
+                         out, stride, cnt, acc, robust, 0, any);
         RS_COUNT(st, box_ops, nc);
         RS_COUNT(st, box_issued, (size_t)nc * RS_W);
         RS_COUNT(st, box_active, (size_t)nc * (size_t)m);

@@ -50,6 +50,7 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
     /* planes once per packet when its rays share their direction signs (box_test.h) */
     int neg[3];
     const int uniform = shared_signs(&r, valid, neg);
+    const int nonneg = vall(r.tnear >= 0.0f); /* invalid lanes have tnear = +inf */
     const int plane[6] = { neg[0] ? 3 : 0, neg[0] ? 0 : 3, neg[1] ? 4 : 1, neg[1] ? 1 : 4, neg[2] ? 5 : 2, neg[2] ? 2 : 5 };
     if (t && vany(valid)) {
         /* each level of the tree leaves at most W - 1 entries behind */
@@ -81,13 +82,13 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                     h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
                                         vsplat(bx[plane[0] * RS_W + c]), vsplat(bx[plane[1] * RS_W + c]),
                                         vsplat(bx[plane[2] * RS_W + c]), vsplat(bx[plane[3] * RS_W + c]),
-                                        vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust, &te);
+                                        vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust, nonneg, &te);
                 } else {
                     vfloat x0 = vsplat(bx[c]), y0 = vsplat(bx[RS_W + c]), z0 = vsplat(bx[2 * RS_W + c]);
                     vfloat x1 = vsplat(bx[3 * RS_W + c]), y1 = vsplat(bx[4 * RS_W + c]), z1 = vsplat(bx[5 * RS_W + c]);
                     h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
                                         vsel(nx, x1, x0), vsel(nx, x0, x1), vsel(ny, y1, y0), vsel(ny, y0, y1),
-                                        vsel(nz, z1, z0), vsel(nz, z0, z1), robust, &te);
+                                        vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg, &te);
                 }
                 h = h & mask;
                 RS_COUNT(st, box_ops, 1);
