@@ -69,6 +69,15 @@ static int pool_reserve(stream_ws *w, size_t top, size_t need)
     return 0;
 }
 
+/* Asks for the box-test records of rays in[i..min(i + RS_W, n)) ahead of their gathers
+   (the substreams are sparse over the stream's records, which fill the L2 cache at the
+   default stream size, so the gathers of a group otherwise wait on memory). */
+static inline void prefetch_records(const stream_ws *w, const int32_t *in, size_t i, size_t n)
+{
+    const size_t e = i + RS_W < n ? i + RS_W : n;
+    for (; i < e; i++) __builtin_prefetch(w->rec + 8 * (size_t)in[i]);
+}
+
 /* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
    indices are written to idx (in order). */
 static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)

@@ -252,6 +252,7 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
         vmask lanes = iota < m;
         unsigned lane_bits = vmovemask(lanes);
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
+        prefetch_records(w, in, i + RS_W, n); /* the next group */
         vint i8 = idx << 3;
         vfloat ix = vgather(w->rec + 4, i8), iy = vgather(w->rec + 5, i8), iz = vgather(w->rec + 6, i8);
         vfloat tnear = vgather(w->rec + 3, i8), tfar = vgather(w->rec + 7, i8);
@@ -324,7 +325,8 @@ typedef struct visit {
     size_t finished; /* w->finished when it was pushed */
 } visit;
 
-/* Drops the rays of in[0..n) that have finished (any-hit: tfar = -inf < tnear), in place;
+/* Drops the rays of in[0..n) that have finished (any-hit: a hit sets tfar = -inf; no
+   other ray in a substream has it, since a ray with tfar = -inf meets no box), in place;
    returns how many remain. */
 static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
 {
@@ -335,7 +337,7 @@ static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         vint i8 = idx << 3;
-        vmask live = (vgather(w->rec + 7, i8) >= vgather(w->rec + 3, i8)) & lanes;
+        vmask live = (vgather(w->rec + 7, i8) > -__builtin_inff()) & lanes;
         /* through a buffer: the portable compress stores all W lanes, and past the last
            group they would overwrite the next substream of the pool */
         int32_t kept[RS_W];
