@@ -4,7 +4,8 @@
  *
  * Memory: one workspace per call (per thread): the rays (a 32-byte record per ray with
  * everything a box test gathers, so a lane's gathers hit one cache line: +20 % at W = 8
- * against pure structure of arrays, measured on conference diffuse rays), and a pool of
+ * against pure structure of arrays, measured on conference diffuse rays; a 16-byte record
+ * with what the watertight leaf test adds, 1-2 % over three arrays and a fourth), and a pool of
  * substreams (ray indices), allocated once with room for 4 streams and grown
  * geometrically if a deep walk ever needs more (never per node).
  */
@@ -22,10 +23,12 @@
  * the leaves always need as one record per ray, the rest as structure of arrays. */
 typedef struct stream_ws {
     float *dx, *dy, *dz, *oix, *oiy, *oiz;
-    float *sx, *sy, *sz, *tscale, *ht, *hu, *hv;
-    int32_t *kpack, *prim; /* kpack: kx | ky << 2 | kz << 4 (one gather instead of three) */
+    float *tscale, *ht, *hu, *hv;
+    int32_t *prim;
     float *rec;    /* per ray, one 32-byte record: ox oy oz tnear ix iy iz tfar (what every
                       box test gathers, in one cache line per ray) */
+    float *lrec;   /* per ray, one 16-byte record of what the watertight leaf test adds:
+                      sx sy sz and the axes kx | ky << 2 | kz << 4 (an int's bits) */
     float *block;  /* one allocation behind every array above */
     int32_t *pool; /* substreams */
     size_t pool_cap, cap;
@@ -41,12 +44,12 @@ static int ws_init(stream_ws *w, size_t cap)
     w->pool_cap = 4 * stride;
     w->pool = malloc(w->pool_cap * sizeof(int32_t));
     if (!w->block || !w->pool) return -1;
-    float **f[13] = { &w->dx, &w->dy, &w->dz, &w->oix, &w->oiy, &w->oiz, &w->sx, &w->sy, &w->sz,
+    float **f[10] = { &w->dx, &w->dy, &w->dz, &w->oix, &w->oiy, &w->oiz,
                       &w->tscale, &w->ht, &w->hu, &w->hv };
-    for (int k = 0; k < 13; k++) *f[k] = w->block + (size_t)k * stride;
-    int32_t **g[2] = { &w->kpack, &w->prim };
-    for (int k = 0; k < 2; k++) *g[k] = (int32_t *)(w->block + (size_t)(13 + k) * stride);
-    w->rec = w->block + 15 * stride; /* 8 floats per ray */
+    for (int k = 0; k < 10; k++) *f[k] = w->block + (size_t)k * stride;
+    w->prim = (int32_t *)(w->block + 10 * stride);
+    w->rec = w->block + 11 * stride;  /* 8 floats per ray */
+    w->lrec = w->block + 19 * stride; /* 4 floats per ray */
     return 0;
 }
 
@@ -89,13 +92,15 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
         vmask ok = ray_load_group(rays, b + i, m, &r);
         vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
         vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
-        vstore(w->sx + i, r.sx); vstore(w->sy + i, r.sy); vstore(w->sz + i, r.sz);
-        vstorei(w->kpack + i, r.kx | (r.ky << 2) | (r.kz << 4));
+        vint kp = r.kx | (r.ky << 2) | (r.kz << 4);
         vstore(w->tscale + i, r.tscale);
         for (int l = 0; l < RS_W; l++) {
             float *q = w->rec + 8 * (i + (size_t)l);
             q[0] = r.ox[l]; q[1] = r.oy[l]; q[2] = r.oz[l]; q[3] = r.tnear[l];
             q[4] = r.ix[l]; q[5] = r.iy[l]; q[6] = r.iz[l]; q[7] = r.tfar[l];
+            float *e = w->lrec + 4 * (i + (size_t)l);
+            e[0] = r.sx[l]; e[1] = r.sy[l]; e[2] = r.sz[l];
+            memcpy(&e[3], &kp[l], sizeof(float));
         }
         vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
         k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
@@ -126,8 +131,9 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
             r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
             hitany = leaf_intersect(s, first, count, &r, lanes, 1, any, m, st, &tf, &best);
         } else {
-            r.sx = vgather(w->sx, idx); r.sy = vgather(w->sy, idx); r.sz = vgather(w->sz, idx);
-            vint kp = vgatheri(w->kpack, idx);
+            vint i4 = idx << 2;
+            r.sx = vgather(w->lrec, i4); r.sy = vgather(w->lrec + 1, i4); r.sz = vgather(w->lrec + 2, i4);
+            vint kp = vgatheri((const int32_t *)(w->lrec + 3), i4);
             r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
             hitany = leaf_intersect_shared(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
         }

@@ -55,10 +55,12 @@ static inline void load_one(const stream_ws *w, int32_t j, one_ray *r)
         r->plane[2 * a] = neg ? 3 + a : a;
         r->plane[2 * a + 1] = neg ? a : 3 + a;
     }
-    int32_t kp = w->kpack[j];
+    const float *e = w->lrec + 4 * (size_t)j;
+    int32_t kp;
+    memcpy(&kp, &e[3], sizeof kp);
     r->k[0] = kp & 3; r->k[1] = (kp >> 2) & 3; r->k[2] = (kp >> 4) & 3;
     for (int a = 0; a < 3; a++) r->po[a] = vsplat(q[r->k[a]]);
-    r->sx = vsplat(w->sx[j]); r->sy = vsplat(w->sy[j]); r->sz = vsplat(w->sz[j]);
+    r->sx = vsplat(e[0]); r->sy = vsplat(e[1]); r->sz = vsplat(e[2]);
     r->dx = vsplat(w->dx[j]); r->dy = vsplat(w->dy[j]); r->dz = vsplat(w->dz[j]);
 }
 
