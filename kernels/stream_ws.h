@@ -100,7 +100,8 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
             q[4] = r.ix[l]; q[5] = r.iy[l]; q[6] = r.iz[l]; q[7] = r.tfar[l];
             float *e = w->lrec + 4 * (i + (size_t)l);
             e[0] = r.sx[l]; e[1] = r.sy[l]; e[2] = r.sz[l];
-            memcpy(&e[3], &kp[l], sizeof(float));
+            const int32_t axes = kp[l];
+            memcpy(&e[3], &axes, sizeof axes);
         }
         vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
         k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
@@ -108,13 +109,77 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
     return k;
 }
 
+/* 1 when intersect_leaf tests n rays against a leaf of count triangles as ray/triangle
+   pairs (intersect_leaf_pairs). */
+static inline int leaf_pairs(size_t n, uint32_t count, int mt)
+{
+    return !mt && count > 1 && n * count <= RS_W;
+}
+
+/* The watertight test of a small substream in[0..n) against a small leaf, n * count <=
+   RS_W: one lane per ray/triangle pair (lane l: ray in[l / count], triangle first +
+   l % count), so that a leaf met by a few rays fills one operation instead of count
+   nearly empty ones. The pairs of a ray are in triangle order and resolved in that order
+   below, with the ray's tfar as the one-triangle-at-a-time loop would have it when it
+   reaches each triangle, so every record is the same as there (a hit replaces the best
+   one when its t <= the best t; any hit keeps the first triangle that hits). */
+static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first, uint32_t count,
+                                 const int32_t *in, size_t n, int any, rs_stats *st)
+{
+    const int np = (int)(n * count);
+    int32_t ray_of[RS_W], tri_of[RS_W];
+    int l = 0;
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t q = 0; q < count; q++, l++) { ray_of[l] = in[i]; tri_of[l] = (int32_t)q; }
+    for (; l < RS_W; l++) { ray_of[l] = in[0]; tri_of[l] = 0; } /* idle lanes repeat pair 0 */
+    const vint idx = vloadi(ray_of), tri = vloadi(tri_of);
+    (void)st;
+    vray r;
+    memset(&r, 0, sizeof r);
+    vint i8 = idx << 3, i4 = idx << 2;
+    r.ox = vgather(w->rec, i8); r.oy = vgather(w->rec + 1, i8); r.oz = vgather(w->rec + 2, i8);
+    r.tnear = vgather(w->rec + 3, i8);
+    const vfloat tf = vgather(w->rec + 7, i8);
+    r.sx = vgather(w->lrec, i4); r.sy = vgather(w->lrec + 1, i4); r.sz = vgather(w->lrec + 2, i4);
+    vint kp = vgatheri((const int32_t *)(w->lrec + 3), i4);
+    r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+    /* from the triangles the kernel prefetched (the leaf's structure-of-arrays block with
+       lane permutes instead was slower: docs/performance.md) */
+    vfloat p[9];
+    const vint t9 = (tri + (int32_t)first) * 9;
+    for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
+    vfloat t = vsplat(0.0f), u = t, v = t;
+    unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v)) & ((1u << np) - 1u);
+    RS_COUNT(st, tri_ops, 1);
+    RS_COUNT(st, tri_issued, RS_W);
+    RS_COUNT(st, tri_active, np);
+    while (bits) {
+        const int l = __builtin_ctz(bits);
+        bits &= bits - 1;
+        const int32_t j = ray_of[l];
+        float *tfar = &w->rec[8 * (size_t)j + 7];
+        if (!(t[l] <= *tfar)) continue; /* a nearer triangle of this ray came first */
+        *tfar = any ? -__builtin_inff() : t[l];
+        w->finished += (size_t)any;
+        w->ht[j] = t[l];
+        w->hu[j] = u[l];
+        w->hv[j] = v[l];
+        w->prim[j] = (int32_t)s->tri_prim[first + (uint32_t)tri_of[l]];
+    }
+}
+
 /* Tests the substream in[0..n), W rays at a time, against the leaf's triangles
-   [first, first + count), updating the rays' tfar and hit records. */
+   [first, first + count), updating the rays' tfar and hit records (a substream and leaf
+   small enough for one operation of ray/triangle pairs go to intersect_leaf_pairs). */
 static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint32_t count,
                            const int32_t *in, size_t n, int mt, int any, rs_stats *st)
 {
     const vint iota = viota();
     (void)st;
+    if (leaf_pairs(n, count, mt)) {
+        intersect_leaf_pairs(w, s, first, count, in, n, any, st);
+        return;
+    }
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vmask lanes = iota < m;
