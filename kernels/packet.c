@@ -11,21 +11,33 @@
 #include "stats.h"
 #include "leaf.h"
 
-/* The packet against one box: planes by each lane's signs, or once for the packet when its
-   rays share them (uniform; neg[a] = the shared sign of axis a is negative). */
-static inline vmask packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *neg,
-                               int robust, int nonneg, vfloat *te)
+/* The lanes of bits among `lanes` whose ray meets one box: planes by each lane's signs,
+   or once for the packet when its rays share them (uniform; neg[a] = the shared sign of
+   axis a is negative). Bits straight from a masked compare (simd.h vle_bits). */
+static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *neg,
+                                  int robust, int nonneg, unsigned lanes)
 {
-    if (!uniform) return box_test(r, tf, n->bmin, n->bmax, robust, nonneg, te);
     const float *lo[2] = { n->bmin, n->bmax };
-    return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tf,
-                           vsplat(lo[neg[0]][0]), vsplat(lo[!neg[0]][0]), vsplat(lo[neg[1]][1]),
-                           vsplat(lo[!neg[1]][1]), vsplat(lo[neg[2]][2]), vsplat(lo[!neg[2]][2]), robust, nonneg, te);
+    vfloat lx, hx, ly, hy, lz, hz;
+    if (uniform) {
+        lx = vsplat(lo[neg[0]][0]); hx = vsplat(lo[!neg[0]][0]);
+        ly = vsplat(lo[neg[1]][1]); hy = vsplat(lo[!neg[1]][1]);
+        lz = vsplat(lo[neg[2]][2]); hz = vsplat(lo[!neg[2]][2]);
+    } else {
+        vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
+        lx = vsel(nx, vsplat(n->bmax[0]), vsplat(n->bmin[0])); hx = vsel(nx, vsplat(n->bmin[0]), vsplat(n->bmax[0]));
+        ly = vsel(ny, vsplat(n->bmax[1]), vsplat(n->bmin[1])); hy = vsel(ny, vsplat(n->bmin[1]), vsplat(n->bmax[1]));
+        lz = vsel(nz, vsplat(n->bmax[2]), vsplat(n->bmin[2])); hz = vsel(nz, vsplat(n->bmin[2]), vsplat(n->bmax[2]));
+    }
+    vfloat te, tx;
+    box_slabs(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tf,
+              lx, hx, ly, hy, lz, hz, robust, nonneg, &te, &tx);
+    return vle_bits(te, tx, lanes);
 }
 
 typedef struct pframe {
     uint32_t node;
-    vmask mask;
+    unsigned mask;
 } pframe;
 
 static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m, rs_hit *hits,
@@ -43,36 +55,34 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     if (s->nodes && vany(valid)) {
         pframe stack[RS_BVH_MAX_DEPTH + 2];
         int sp = 0;
-        vfloat te;
-        vmask root = box_test(&r, tf, s->nodes[0].bmin, s->nodes[0].bmax, robust, nonneg, &te) & valid;
+        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, neg, robust, nonneg, vmovemask(valid));
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
-        if (vany(root)) stack[sp++] = (pframe){ 0, root };
+        if (root) stack[sp++] = (pframe){ 0, root };
         while (sp > 0) {
             pframe f = stack[--sp];
-            if (any) f.mask = f.mask & (tf > -__builtin_inff());
-            unsigned bits = vmovemask(f.mask);
+            unsigned bits = f.mask;
+            if (any) bits &= vmovemask(tf > -__builtin_inff());
             if (!bits) continue;
             int active = __builtin_popcount(bits);
             (void)active;
             RS_COUNT(st, nodes_active, active);
             const rs_node *nd = &s->nodes[f.node];
             if (nd->count > 0) {
-                leaf_intersect_shared(s, nd->index, nd->count, &r, f.mask, mt, any, active, st, &tf, &best);
+                leaf_intersect_shared(s, nd->index, nd->count, &r, lanes_of(bits), mt, any, active, st, &tf, &best);
                 continue;
             }
             const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
-            vfloat tl, tr;
-            vmask hl = packet_box(&r, tf, l, uniform, neg, robust, nonneg, &tl) & f.mask;
-            vmask hr = packet_box(&r, tf, rn, uniform, neg, robust, nonneg, &tr) & f.mask;
+            unsigned hl = packet_box(&r, tf, l, uniform, neg, robust, nonneg, bits);
+            unsigned hr = packet_box(&r, tf, rn, uniform, neg, robust, nonneg, bits);
             RS_COUNT(st, box_ops, 2);
             RS_COUNT(st, box_issued, 2 * RS_W);
             RS_COUNT(st, box_active, 2 * active);
             int first = __builtin_ctz(bits);
             const vfloat *dirs[3] = { &r.dx, &r.dy, &r.dz };
             int right_first = VLANE(*dirs[nd->axis], first) < 0.0f;
-            int anyl = vany(hl), anyr = vany(hr);
+            int anyl = hl != 0, anyr = hr != 0;
             if (right_first) {
                 if (anyl) stack[sp++] = (pframe){ nd->index, hl };
                 if (anyr) stack[sp++] = (pframe){ nd->index + 1, hr };

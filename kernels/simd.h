@@ -238,6 +238,12 @@ static inline vint viota(void)
     for (int i = 0; i < RS_W; i++) r[i] = i;
     return r;
 }
+
+/* The lanes whose bit is set in bits, as a vector mask (the inverse of vmovemask). */
+static inline vmask lanes_of(unsigned bits)
+{
+    return ((vspliti((int32_t)bits) >> viota()) & 1) != 0;
+}
 #endif
 
 /* Complement of a mask, in either representation. */

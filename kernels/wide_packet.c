@@ -31,12 +31,6 @@ static inline float vhmin(vfloat x)
 #endif
 }
 
-/* Lane mask (0/-1 per lane) of the bits. */
-static inline vmask lanes_of(unsigned bits)
-{
-    return ((vspliti((int32_t)bits) >> viota()) & 1) != 0;
-}
-
 static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *rays, size_t b, int m,
                          rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
@@ -76,28 +70,27 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
             int first = sp;
             for (int c = 0; c < RS_W; c++) {
                 if (!(bx[c] <= bx[3 * RS_W + c])) break; /* unused slots come last */
-                vfloat te;
-                vmask h;
+                vfloat te, tx;
                 if (uniform) {
-                    h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
-                                        vsplat(bx[plane[0] * RS_W + c]), vsplat(bx[plane[1] * RS_W + c]),
-                                        vsplat(bx[plane[2] * RS_W + c]), vsplat(bx[plane[3] * RS_W + c]),
-                                        vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust, nonneg, &te);
+                    box_slabs(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
+                              vsplat(bx[plane[0] * RS_W + c]), vsplat(bx[plane[1] * RS_W + c]),
+                              vsplat(bx[plane[2] * RS_W + c]), vsplat(bx[plane[3] * RS_W + c]),
+                              vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust,
+                              nonneg, &te, &tx);
                 } else {
                     vfloat x0 = vsplat(bx[c]), y0 = vsplat(bx[RS_W + c]), z0 = vsplat(bx[2 * RS_W + c]);
                     vfloat x1 = vsplat(bx[3 * RS_W + c]), y1 = vsplat(bx[4 * RS_W + c]), z1 = vsplat(bx[5 * RS_W + c]);
-                    h = box_test_planes(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
-                                        vsel(nx, x1, x0), vsel(nx, x0, x1), vsel(ny, y1, y0), vsel(ny, y0, y1),
-                                        vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg, &te);
+                    box_slabs(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
+                              vsel(nx, x1, x0), vsel(nx, x0, x1), vsel(ny, y1, y0), vsel(ny, y0, y1),
+                              vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg, &te, &tx);
                 }
-                h = h & mask;
                 RS_COUNT(st, box_ops, 1);
                 RS_COUNT(st, box_issued, RS_W);
                 RS_COUNT(st, box_active, active);
-                unsigned hb = vmovemask(h);
+                unsigned hb = vle_bits(te, tx, bits);
                 if (!hb) continue;
                 /* the packet's entry: the smallest entry distance among the rays that hit */
-                float tmin = vhmin(vsel(h, te, vsplat(__builtin_inff())));
+                float tmin = vhmin(vsel(lanes_of(hb), te, vsplat(__builtin_inff())));
                 int k = sp++;
                 /* any hit: leaf children first (they can finish rays), then nearest */
                 int leaf = any && nd[7 * RS_W + c] > 0;
