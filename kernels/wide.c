@@ -295,6 +295,7 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
     } else {
         p = (const char *)(s->tri_verts + 9 * (size_t)r.child);
         bytes = 36 * (size_t)r.count;
+        __builtin_prefetch(s->tri_prim + r.child); /* read for every hit */
     }
     for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
 }
@@ -415,6 +416,8 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 kids[q].release = pos;
                 stack[sp++] = kids[q];
             }
+            /* and the one visited right now, which nobody has asked for yet */
+            if (k > 0) prefetch_ref(s, t, kids[k - 1].ref);
         }
         free(stack);
     }
