@@ -32,6 +32,9 @@ typedef struct stream_ws {
     float *block;  /* one allocation behind every array above */
     int32_t *pool; /* substreams */
     size_t pool_cap, cap;
+    uint32_t *done;  /* any-hit: bit j set once ray j has found its hit (cap bits: 8 KB for
+                        65,536 rays, so the test of a substream stays in the L1 cache where
+                        its records may not) */
     size_t finished; /* any-hit: rays that have found their hit so far (they stay in the
                         substreams still pending, and a kernel may drop them) */
 } stream_ws;
@@ -40,7 +43,7 @@ static int ws_init(stream_ws *w, size_t cap)
 {
     const size_t stride = cap + RS_W;
     w->cap = cap;
-    w->block = malloc(23 * stride * sizeof(float));
+    w->block = malloc((23 * stride + stride / 32 + 1) * sizeof(float));
     w->pool_cap = 4 * stride;
     w->pool = malloc(w->pool_cap * sizeof(int32_t));
     if (!w->block || !w->pool) return -1;
@@ -50,6 +53,7 @@ static int ws_init(stream_ws *w, size_t cap)
     w->prim = (int32_t *)(w->block + 10 * stride);
     w->rec = w->block + 11 * stride;  /* 8 floats per ray */
     w->lrec = w->block + 19 * stride; /* 4 floats per ray */
+    w->done = (uint32_t *)(w->block + 23 * stride);
     return 0;
 }
 
@@ -57,6 +61,13 @@ static void ws_free(stream_ws *w)
 {
     free(w->block);
     free(w->pool);
+}
+
+/* Any hit: ray j has found its hit. */
+static inline void ws_finish(stream_ws *w, int32_t j)
+{
+    w->done[(uint32_t)j >> 5] |= 1u << ((uint32_t)j & 31u);
+    w->finished++;
 }
 
 /* Makes room for need more pool entries (plus slack) above top. */
@@ -86,6 +97,7 @@ static inline void prefetch_records(const stream_ws *w, const int32_t *in, size_
 static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
 {
     size_t k = 0;
+    memset(w->done, 0, (n / 32 + 1) * sizeof(uint32_t));
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vray r;
@@ -160,7 +172,7 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
         float *tfar = &w->rec[8 * (size_t)j + 7];
         if (!(t[l] <= *tfar)) continue; /* a nearer triangle of this ray came first */
         *tfar = any ? -__builtin_inff() : t[l];
-        w->finished += (size_t)any;
+        if (any) ws_finish(w, j);
         w->ht[j] = t[l];
         w->hu[j] = u[l];
         w->hv[j] = v[l];
@@ -203,11 +215,11 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
             hitany = leaf_intersect_shared(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
         }
         unsigned bits = vmovemask(hitany);
-        if (any) w->finished += (size_t)__builtin_popcount(bits);
         while (bits) {
             int l = __builtin_ctz(bits);
             bits &= bits - 1;
             int32_t j = idx[l];
+            if (any) ws_finish(w, j);
             w->rec[8 * (size_t)j + 7] = tf[l];
             w->ht[j] = best.t[l];
             w->hu[j] = best.u[l];

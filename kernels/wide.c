@@ -195,7 +195,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
         cur = stack[--sp].ref;
     }
     if (found) {
-        w->finished += any;
+        if (any) ws_finish(w, j);
         w->rec[8 * (size_t)j + 7] = tfar;
         w->ht[j] = bt; w->hu[j] = bu; w->hv[j] = bv;
         w->prim[j] = bp;
@@ -328,8 +328,7 @@ typedef struct visit {
     size_t finished; /* w->finished when it was pushed */
 } visit;
 
-/* Drops the rays of in[0..n) that have finished (any-hit: a hit sets tfar = -inf; no
-   other ray in a substream has it, since a ray with tfar = -inf meets no box), in place;
+/* Drops the rays of in[0..n) that have finished (any hit: their bit in w->done), in place;
    returns how many remain. */
 static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
 {
@@ -339,8 +338,8 @@ static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
-        vint i8 = idx << 3;
-        vmask live = (vgather(w->rec + 7, i8) > -__builtin_inff()) & lanes;
+        vint word = vgatheri((const int32_t *)w->done, idx >> 5); /* ray indices are >= 0 */
+        vmask live = (((word >> (idx & 31)) & 1) == 0) & lanes;
         /* through a buffer: the portable compress stores all W lanes, and past the last
            group they would overwrite the next substream of the pool */
         int32_t kept[RS_W];
