@@ -192,6 +192,20 @@ static inline vint vgatheri(const int32_t *base, vint idx)
     return vasint(vgather((const float *)base, idx));
 }
 
+/* Lane i = v[sel[i]] (0 <= sel[i] < RS_W): a lane permutation of integers. */
+static inline vint vpermutei(vint v, vint sel)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return (vint)_mm512_permutexvar_epi32((__m512i)sel, (__m512i)v);
+#elif RS_W == 8 && defined(__AVX2__)
+    return (vint)_mm256_permutevar8x32_epi32((__m256i)v, (__m256i)sel);
+#else
+    vint r;
+    for (int i = 0; i < RS_W; i++) r[i] = v[sel[i] & (RS_W - 1)];
+    return r;
+#endif
+}
+
 /* Portable compaction: writes the lanes of v whose bit is set in bits to out, in lane
    order; returns how many. Branch-free: every lane is stored, the count advances by the
    bit, so out needs room for RS_W elements. */

@@ -139,12 +139,17 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
                                  const int32_t *in, size_t n, int any, rs_stats *st)
 {
     const int np = (int)(n * count);
-    int32_t ray_of[RS_W], tri_of[RS_W];
-    int l = 0;
-    for (size_t i = 0; i < n; i++)
-        for (uint32_t q = 0; q < count; q++, l++) { ray_of[l] = in[i]; tri_of[l] = (int32_t)q; }
-    for (; l < RS_W; l++) { ray_of[l] = in[0]; tri_of[l] = 0; } /* idle lanes repeat pair 0 */
-    const vint idx = vloadi(ray_of), tri = vloadi(tri_of);
+    const vint iota = viota();
+    /* lane l: substream entry l / count, triangle l % count (the quotient of small integers
+       in float: (l + 1/2) / count is at least 1/(2 count) from an integer, far beyond the
+       rounding); idle lanes repeat pair 0 */
+    const vmask used = iota < np;
+    vint which = __builtin_convertvector((__builtin_convertvector(iota, vfloat) + 0.5f) *
+                                             (1.0f / (float)count), vint);
+    which = vseli(used, which, vspliti(0));
+    const vint tri = vseli(used, iota - which * (int32_t)count, vspliti(0));
+    /* the pool has RS_W entries of room past every substream; lanes past n are not used */
+    const vint idx = vpermutei(vloadi(in), which);
     (void)st;
     vray r;
     memset(&r, 0, sizeof r);
@@ -168,7 +173,7 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
     while (bits) {
         const int l = __builtin_ctz(bits);
         bits &= bits - 1;
-        const int32_t j = ray_of[l];
+        const int32_t j = idx[l];
         float *tfar = &w->rec[8 * (size_t)j + 7];
         if (!(t[l] <= *tfar)) continue; /* a nearer triangle of this ray came first */
         *tfar = any ? -__builtin_inff() : t[l];
@@ -176,7 +181,7 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
         w->ht[j] = t[l];
         w->hu[j] = u[l];
         w->hv[j] = v[l];
-        w->prim[j] = (int32_t)s->tri_prim[first + (uint32_t)tri_of[l]];
+        w->prim[j] = (int32_t)s->tri_prim[first + (uint32_t)tri[l]];
     }
 }
 
