@@ -340,12 +340,16 @@ static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         vint word = vgatheri((const int32_t *)w->done, idx >> 5); /* ray indices are >= 0 */
         vmask live = (((word >> (idx & 31)) & 1) == 0) & lanes;
-        /* through a buffer: the portable compress stores all W lanes, and past the last
-           group they would overwrite the next substream of the pool */
-        int32_t kept[RS_W];
-        unsigned c = vcompress(kept, idx, vmovemask(live));
-        memcpy(in + k, kept, c * sizeof(int32_t));
-        k += c;
+        if (RS_HW_COMPRESS) { /* writes only the kept entries, at or before this group */
+            k += vcompress(in + k, idx, vmovemask(live));
+        } else {
+            /* through a buffer: the portable compress stores all W lanes, and past the last
+               group they would overwrite the next substream of the pool */
+            int32_t kept[RS_W];
+            unsigned c = vcompress(kept, idx, vmovemask(live));
+            memcpy(in + k, kept, c * sizeof(int32_t));
+            k += c;
+        }
     }
     return k;
 }
