@@ -121,6 +121,39 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
     return k;
 }
 
+/* The leaf test's data of rays idx (one per lane) into *r: origin and tnear, and the
+   shear constants and axes (watertight) or the direction (Moller-Trumbore; mt); returns
+   their tfar. Fields the chosen test does not read are zero. */
+static inline vfloat gather_leaf_rays(const stream_ws *w, vint idx, int mt, vray *r)
+{
+    memset(r, 0, sizeof *r);
+    const vint i8 = idx << 3;
+    r->ox = vgather(w->rec, i8); r->oy = vgather(w->rec + 1, i8); r->oz = vgather(w->rec + 2, i8);
+    r->tnear = vgather(w->rec + 3, i8);
+    if (mt) {
+        r->dx = vgather(w->dx, idx); r->dy = vgather(w->dy, idx); r->dz = vgather(w->dz, idx);
+    } else {
+        const vint i4 = idx << 2;
+        r->sx = vgather(w->lrec, i4); r->sy = vgather(w->lrec + 1, i4); r->sz = vgather(w->lrec + 2, i4);
+        const vint kp = vgatheri((const int32_t *)(w->lrec + 3), i4);
+        r->kx = kp & 3; r->ky = (kp >> 2) & 3; r->kz = (kp >> 4) & 3;
+    }
+    return vgather(w->rec + 7, i8);
+}
+
+/* Ray j's new closest hit (scaled t, u, v, primitive): its tfar becomes t, or -inf for any
+   hit (the ray is then finished). */
+static inline void ws_set_hit(stream_ws *w, int32_t j, int any, float t, float u, float v,
+                              int32_t prim)
+{
+    w->rec[8 * (size_t)j + 7] = any ? -__builtin_inff() : t;
+    if (any) ws_finish(w, j);
+    w->ht[j] = t;
+    w->hu[j] = u;
+    w->hv[j] = v;
+    w->prim[j] = prim;
+}
+
 /* 1 when intersect_leaf tests n rays against a leaf of count triangles as ray/triangle
    pairs (intersect_leaf_pairs). */
 static inline int leaf_pairs(size_t n, uint32_t count, int mt)
@@ -152,14 +185,7 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
     const vint idx = vpermutei(vloadi(in), which);
     (void)st;
     vray r;
-    memset(&r, 0, sizeof r);
-    vint i8 = idx << 3, i4 = idx << 2;
-    r.ox = vgather(w->rec, i8); r.oy = vgather(w->rec + 1, i8); r.oz = vgather(w->rec + 2, i8);
-    r.tnear = vgather(w->rec + 3, i8);
-    const vfloat tf = vgather(w->rec + 7, i8);
-    r.sx = vgather(w->lrec, i4); r.sy = vgather(w->lrec + 1, i4); r.sz = vgather(w->lrec + 2, i4);
-    vint kp = vgatheri((const int32_t *)(w->lrec + 3), i4);
-    r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
+    const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
     /* from the triangles the kernel prefetched (the leaf's structure-of-arrays block with
        lane permutes instead was slower: docs/performance.md) */
     vfloat p[9];
@@ -174,14 +200,8 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
         const int l = __builtin_ctz(bits);
         bits &= bits - 1;
         const int32_t j = idx[l];
-        float *tfar = &w->rec[8 * (size_t)j + 7];
-        if (!(t[l] <= *tfar)) continue; /* a nearer triangle of this ray came first */
-        *tfar = any ? -__builtin_inff() : t[l];
-        if (any) ws_finish(w, j);
-        w->ht[j] = t[l];
-        w->hu[j] = u[l];
-        w->hv[j] = v[l];
-        w->prim[j] = (int32_t)s->tri_prim[first + (uint32_t)tri[l]];
+        if (!(t[l] <= w->rec[8 * (size_t)j + 7])) continue; /* a nearer triangle of this ray came first */
+        ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[first + (uint32_t)tri[l]]);
     }
 }
 
@@ -202,34 +222,15 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
         vray r;
-        memset(&r, 0, sizeof r); /* fields the chosen test does not read stay defined */
-        vint i8 = idx << 3;
-        r.ox = vgather(w->rec, i8); r.oy = vgather(w->rec + 1, i8); r.oz = vgather(w->rec + 2, i8);
-        r.tnear = vgather(w->rec + 3, i8);
-        vfloat tf = vgather(w->rec + 7, i8);
+        vfloat tf = gather_leaf_rays(w, idx, mt, &r);
         leaf_best best = { tf, vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
-        vmask hitany;
-        if (mt) {
-            r.dx = vgather(w->dx, idx); r.dy = vgather(w->dy, idx); r.dz = vgather(w->dz, idx);
-            hitany = leaf_intersect(s, first, count, &r, lanes, 1, any, m, st, &tf, &best);
-        } else {
-            vint i4 = idx << 2;
-            r.sx = vgather(w->lrec, i4); r.sy = vgather(w->lrec + 1, i4); r.sz = vgather(w->lrec + 2, i4);
-            vint kp = vgatheri((const int32_t *)(w->lrec + 3), i4);
-            r.kx = kp & 3; r.ky = (kp >> 2) & 3; r.kz = (kp >> 4) & 3;
-            hitany = leaf_intersect_shared(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
-        }
+        vmask hitany = mt ? leaf_intersect(s, first, count, &r, lanes, 1, any, m, st, &tf, &best)
+                          : leaf_intersect_shared(s, first, count, &r, lanes, 0, any, m, st, &tf, &best);
         unsigned bits = vmovemask(hitany);
         while (bits) {
             int l = __builtin_ctz(bits);
             bits &= bits - 1;
-            int32_t j = idx[l];
-            if (any) ws_finish(w, j);
-            w->rec[8 * (size_t)j + 7] = tf[l];
-            w->ht[j] = best.t[l];
-            w->hu[j] = best.u[l];
-            w->hv[j] = best.v[l];
-            w->prim[j] = best.prim[l];
+            ws_set_hit(w, idx[l], any, best.t[l], best.u[l], best.v[l], best.prim[l]);
         }
     }
 }

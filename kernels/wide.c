@@ -194,12 +194,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
         if (sp == 0) break;
         cur = stack[--sp].ref;
     }
-    if (found) {
-        if (any) ws_finish(w, j);
-        w->rec[8 * (size_t)j + 7] = tfar;
-        w->ht[j] = bt; w->hu[j] = bu; w->hv[j] = bv;
-        w->prim[j] = bp;
-    }
+    if (found) ws_set_hit(w, j, any, bt, bu, bv, bp);
 }
 
 /* ---- stream phase ----------------------------------------------------------------- */
