@@ -154,16 +154,17 @@ static inline void ws_set_hit(stream_ws *w, int32_t j, int any, float t, float u
     w->prim[j] = prim;
 }
 
-/* 1 when intersect_leaf tests n rays against a leaf of count triangles as ray/triangle
-   pairs (intersect_leaf_pairs). */
+/* 1 when intersect_leaf tests n < RS_W rays (a small substream, or the last group of a
+   larger one) against a leaf of count triangles as ray/triangle pairs in one operation
+   (intersect_leaf_pairs). */
 static inline int leaf_pairs(size_t n, uint32_t count, int mt)
 {
     return !mt && count > 1 && n * count <= RS_W;
 }
 
-/* The watertight test of a small substream in[0..n) against a small leaf, n * count <=
-   RS_W: one lane per ray/triangle pair (lane l: ray in[l / count], triangle first +
-   l % count), so that a leaf met by a few rays fills one operation instead of count
+/* The watertight test of n rays in[0..n) against a small leaf, n * count <= RS_W: one
+   lane per ray/triangle pair (lane l: ray in[l / count], triangle first + l % count), so
+   that a leaf met by a few rays fills one operation instead of count
    nearly empty ones. The pairs of a ray are in triangle order and resolved in that order
    below, with the ray's tfar as the one-triangle-at-a-time loop would have it when it
    reaches each triangle, so every record is the same as there (a hit replaces the best
@@ -206,19 +207,19 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
 }
 
 /* Tests the substream in[0..n), W rays at a time, against the leaf's triangles
-   [first, first + count), updating the rays' tfar and hit records (a substream and leaf
-   small enough for one operation of ray/triangle pairs go to intersect_leaf_pairs). */
+   [first, first + count), updating the rays' tfar and hit records (a last group of fewer
+   than W rays goes to intersect_leaf_pairs where leaf_pairs says so). */
 static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint32_t count,
                            const int32_t *in, size_t n, int mt, int any, rs_stats *st)
 {
     const vint iota = viota();
     (void)st;
-    if (leaf_pairs(n, count, mt)) {
-        intersect_leaf_pairs(w, s, first, count, in, n, any, st);
-        return;
-    }
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        if (m < RS_W && leaf_pairs((size_t)m, count, mt)) {
+            intersect_leaf_pairs(w, s, first, count, in + i, (size_t)m, any, st);
+            break;
+        }
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
         vray r;
