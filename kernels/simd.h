@@ -206,6 +206,12 @@ static inline vint vpermutei(vint v, vint sel)
 #endif
 }
 
+/* The same permutation of floats (bits moved unchanged). */
+static inline vfloat vpermute(vfloat v, vint sel)
+{
+    return vasfloat(vpermutei(vasint(v), sel));
+}
+
 /* Portable compaction: writes the lanes of v whose bit is set in bits to out, in lane
    order; returns how many. Branch-free: every lane is stored, the count advances by the
    bit, so out needs room for RS_W elements. */

@@ -232,9 +232,55 @@ static inline void filter_group(const float *f, int nc, vint idx, unsigned lanes
     }
 }
 
+/* A group of m rays with m * nc <= W against the nc children of node f as ray/child pairs,
+   one per lane (lane l: ray l / nc of the group, child l % nc), so that a small substream
+   fills one operation instead of nc nearly empty ones; the same box formula, so each
+   ray's hits and entry distances are those filter_group computes. The group's ray data
+   (lanes = rays) is permuted to the pairs, the node's plane arrays to their children. */
+static inline void filter_pairs(const float *f, int nc, int m, vint idx, vfloat ox, vfloat oy,
+                                vfloat oz, vfloat ix, vfloat iy, vfloat iz, vfloat oix, vfloat oiy,
+                                vfloat oiz, vfloat tnear, vfloat tfar, int32_t *out, size_t stride,
+                                size_t *cnt, vfloat *acc, int robust, int nonneg, int any)
+{
+    const vint iota = viota();
+    const int np = m * nc;
+    /* (l + 1/2) / nc in float is at least 1/(2 nc) from an integer, far beyond the
+       rounding; idle lanes repeat pair 0 */
+    vint ray = __builtin_convertvector((__builtin_convertvector(iota, vfloat) + 0.5f) *
+                                           (1.0f / (float)nc), vint);
+    ray = vseli(iota < np, ray, vspliti(0));
+    const vint child = vseli(iota < np, iota - ray * nc, vspliti(0));
+    const vint pidx = vpermutei(idx, ray);
+    if (robust) {
+        ox = vpermute(ox, ray); oy = vpermute(oy, ray); oz = vpermute(oz, ray);
+    } else {
+        oix = vpermute(oix, ray); oiy = vpermute(oiy, ray); oiz = vpermute(oiz, ray);
+    }
+    ix = vpermute(ix, ray); iy = vpermute(iy, ray); iz = vpermute(iz, ray);
+    tnear = vpermute(tnear, ray); tfar = vpermute(tfar, ray);
+    const vfloat bx0 = vpermute(vload(f), child), by0 = vpermute(vload(f + RS_W), child);
+    const vfloat bz0 = vpermute(vload(f + 2 * RS_W), child), bx1 = vpermute(vload(f + 3 * RS_W), child);
+    const vfloat by1 = vpermute(vload(f + 4 * RS_W), child), bz1 = vpermute(vload(f + 5 * RS_W), child);
+    const vmask nx = ix < 0.0f, ny = iy < 0.0f, nz = iz < 0.0f;
+    vfloat te, tx;
+    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, bx1, bx0),
+              vsel(nx, bx0, bx1), vsel(ny, by1, by0), vsel(ny, by0, by1), vsel(nz, bz1, bz0),
+              vsel(nz, bz0, bz1), robust, nonneg, &te, &tx);
+    const unsigned hit = vle_bits(te, tx, (unsigned)((1ull << np) - 1u));
+    /* child c's lanes: c, c + nc, c + 2 nc, ... (its rays in group order) */
+    unsigned lanes_c = 0;
+    for (int k = 0; k < m; k++) lanes_c |= 1u << (k * nc);
+    for (int c = 0; c < nc; c++, lanes_c <<= 1) {
+        const unsigned h = hit & lanes_c;
+        if (!any) acc[c] = acc[c] + vkeep(h, te);
+        cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], pidx, h);
+    }
+}
+
 /* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
    (stride >= n + RS_W), their count to cnt[c] and, for closest hit, their summed entry
-   distance to tsum[c]. */
+   distance to tsum[c]. A group whose rays x children fit in W lanes (a small substream,
+   or the last group of one) is tested as ray/child pairs (filter_pairs). */
 static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, const int32_t *in,
                             size_t n, int32_t *out, size_t stride, size_t *cnt, float *tsum,
                             int robust, int any, rs_stats *st)
@@ -262,7 +308,20 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
             ox = oy = oz = vsplat(0.0f);
         }
         /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
-        if (vall(tnear >= 0.0f))
+        const int nonneg = vall(tnear >= 0.0f);
+        if (m * nc <= RS_W && nc > 1) {
+            if (nonneg)
+                filter_pairs(f, nc, m, idx, ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, out,
+                             stride, cnt, acc, robust, 1, any);
+            else
+                filter_pairs(f, nc, m, idx, ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, out,
+                             stride, cnt, acc, robust, 0, any);
+            RS_COUNT(st, box_ops, 1);
+            RS_COUNT(st, box_issued, RS_W);
+            RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
+            continue;
+        }
+        if (nonneg)
             filter_group(f, nc, idx, lane_bits, ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar,
                          out, stride, cnt, acc, robust, 1, any);
         else
