@@ -17,6 +17,7 @@
 
 #include "embree_ref.h"
 #include "exact_ref.h"
+#include "rayfile.h"
 #include "raygen.h"
 #include "scene_pick.h"
 #include "timing.h"
@@ -84,6 +85,31 @@ static const backend_def backends[] = {
     { "embree-1M", RS_KERNEL_SCALAR, 8, 0, EMBREE_1M, 0 },
 };
 
+/* RSBENCH_RAYS_DIR=DIR: also writes each scene's two ray sets to DIR/SCENE.primary.rays
+   and DIR/SCENE.diffuse.rays (RSRAYS01; characters of SCENE outside [A-Za-z0-9._-] become
+   '_'), so that `raysift trace` can time a kernel on exactly the bench's rays. */
+static void write_ray_sets(const char *scene, const ray_buffer *prim, const ray_buffer *diff)
+{
+    const char *dir = getenv("RSBENCH_RAYS_DIR");
+    if (!dir || !*dir) return;
+    char name[256];
+    size_t k = 0;
+    for (const char *c = scene; *c && k + 1 < sizeof name; c++) {
+        int ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
+                 *c == '.' || *c == '_' || *c == '-';
+        name[k++] = ok ? *c : '_';
+    }
+    name[k] = 0;
+    const ray_buffer *sets[2] = { prim, diff };
+    const char *kinds[2] = { "primary", "diffuse" };
+    for (int r = 0; r < 2; r++) {
+        char path[1024], err[256];
+        snprintf(path, sizeof path, "%s/%s.%s.rays", dir, name, kinds[r]);
+        if (rayfile_write(path, sets[r], err, sizeof err) != 0)
+            fprintf(stderr, "rsbench-throughput: RSBENCH_RAYS_DIR: %s\n", err);
+    }
+}
+
 /* RSBENCH_BACKENDS="a,b,...": time only the backends named (for quick experiments);
    unset: all of them. */
 static int backend_selected(const char *name)
@@ -137,6 +163,7 @@ int main(int argc, char **argv)
         ray_buffer prim, diff;
         tiled_camera_rays(&sd.cam, res, &prim);
         raygen_diffuse(s, &sd, &prim, 2, &diff, NULL);
+        write_ray_sets(argv[a], &prim, &diff);
         const ray_buffer *sets[2] = { &prim, &diff };
         const char *set_names[2] = { "primary", "diffuse" };
         for (int r = 0; r < 2; r++) {
