@@ -206,6 +206,60 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
     }
 }
 
+/* Most ray/triangle pairs one batch of consecutive leaf visits gathers (intersect_pairs). */
+#define RS_PAIR_BATCH (4 * RS_W)
+
+/* The watertight test of np ray/triangle pairs (ray pe[k], leaf-ordered triangle pt[k]),
+   RS_W per operation, where pe and pt have RS_W entries of room past np: the pairs of
+   several small leaf visits, listed visit by visit, each visit's rays in order with each
+   ray's triangles in leaf order, so that every ray meets its triangles in the order the
+   visits one by one would test them. As in intersect_leaf_pairs, an operation tests its
+   pairs against the tfar the operations before it left, and hits are resolved in pair
+   order against the ray's tfar so far, so every record is the same as there. */
+static inline void intersect_pairs(stream_ws *w, const rs_scene *s, const int32_t *pe,
+                                   const int32_t *pt, size_t np, int any, rs_stats *st)
+{
+    const vint iota = viota();
+    (void)st;
+    for (size_t c0 = 0; c0 < np; c0 += RS_W) {
+        const int m = np - c0 < (size_t)RS_W ? (int)(np - c0) : RS_W;
+        const vmask used = iota < m;
+        const vint idx = vseli(used, vloadi(pe + c0), vspliti(pe[c0]));
+        const vint tri = vseli(used, vloadi(pt + c0), vspliti(pt[c0]));
+        vray r;
+        const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
+        vfloat p[9];
+        const vint t9 = tri * 9;
+        for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
+        vfloat t = vsplat(0.0f), u = t, v = t;
+        unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v) & used);
+        RS_COUNT(st, tri_ops, 1);
+        RS_COUNT(st, tri_issued, RS_W);
+        RS_COUNT(st, tri_active, m);
+        while (bits) {
+            const int l = __builtin_ctz(bits);
+            bits &= bits - 1;
+            const int32_t j = idx[l];
+            if (!(t[l] <= w->rec[8 * (size_t)j + 7])) continue; /* a nearer triangle of this ray came first */
+            ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[tri[l]]);
+        }
+    }
+}
+
+/* Appends the pairs of n rays in[0..n) with the count triangles from first to pe, pt
+   (ray-major, triangles in leaf order); returns the new number of pairs. */
+static inline size_t append_pairs(int32_t *pe, int32_t *pt, size_t np, const int32_t *in, size_t n,
+                                  uint32_t first, uint32_t count)
+{
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t k = 0; k < count; k++) {
+            pe[np] = in[i];
+            pt[np] = (int32_t)(first + k);
+            np++;
+        }
+    return np;
+}
+
 /* Tests the substream in[0..n), W rays at a time, against the leaf's triangles
    [first, first + count), updating the rays' tfar and hit records (a last group of fewer
    than W rays goes to intersect_leaf_pairs where leaf_pairs says so). */

@@ -440,6 +440,27 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             }
             RS_COUNT(st, nodes_active, v.len);
             if (v.ref.count > 0) {
+                /* small leaf visits that come next (a node's leaf children are pushed
+                   last, so they are popped one after the other) are tested together as
+                   ray/triangle pairs, filling operations that one leaf alone leaves
+                   nearly empty; the same tests in the same order (intersect_pairs) */
+                const size_t np0 = v.len * v.ref.count;
+                if (!mt && v.len < RS_W && np0 <= RS_PAIR_BATCH && sp > 0 && stack[sp - 1].ref.count > 0 &&
+                    stack[sp - 1].len < RS_W && stack[sp - 1].len >= single_below &&
+                    np0 + stack[sp - 1].len * stack[sp - 1].ref.count <= RS_PAIR_BATCH) {
+                    int32_t pe[RS_PAIR_BATCH + RS_W], pt[RS_PAIR_BATCH + RS_W];
+                    size_t np = append_pairs(pe, pt, 0, in, v.len, v.ref.child, v.ref.count);
+                    while (sp > 0 && stack[sp - 1].ref.count > 0 && stack[sp - 1].len < RS_W &&
+                           stack[sp - 1].len >= single_below &&
+                           np + stack[sp - 1].len * stack[sp - 1].ref.count <= RS_PAIR_BATCH) {
+                        const visit u = stack[--sp];
+                        RS_COUNT(st, nodes_active, u.len);
+                        np = append_pairs(pe, pt, np, w->pool + u.off, u.len, u.ref.child, u.ref.count);
+                    }
+                    if (sp > 0) prefetch_ref(s, t, stack[sp - 1].ref);
+                    intersect_pairs(w, s, pe, pt, np, any, st);
+                    continue;
+                }
                 intersect_leaf(w, s, v.ref.child, v.ref.count, in, v.len, mt, any, st);
                 continue;
             }
