@@ -162,13 +162,42 @@ static inline int leaf_pairs(size_t n, uint32_t count, int mt)
     return !mt && count > 1 && n * count <= RS_W;
 }
 
-/* The watertight test of n rays in[0..n) against a small leaf, n * count <= RS_W: one
-   lane per ray/triangle pair (lane l: ray in[l / count], triangle first + l % count), so
-   that a leaf met by a few rays fills one operation instead of count
-   nearly empty ones. The pairs of a ray are in triangle order and resolved in that order
-   below, with the ray's tfar as the one-triangle-at-a-time loop would have it when it
-   reaches each triangle, so every record is the same as there (a hit replaces the best
-   one when its t <= the best t; any hit keeps the first triangle that hits). */
+/* One operation of m <= RS_W ray/triangle pairs, lane l: ray idx[l] against the
+   leaf-ordered triangle tri[l] (lanes past m repeat a valid pair and are ignored). The
+   pairs are resolved in lane order against each ray's tfar so far, so that a ray with
+   several pairs gets the record the one-triangle-at-a-time loop gives when its pairs are
+   in that loop's order: the test's t, u, v do not depend on tfar, and a hit replaces the
+   ray's best one only when its t <= the best t so far (any hit keeps the first triangle
+   that hits, since it sets tfar to -inf). Triangles from the kernel's prefetches (the
+   leaf's structure-of-arrays block with lane permutes instead was slower, and so was
+   holding a leaf's floats in registers: docs/performance.md). */
+static inline void pairs_op(stream_ws *w, const rs_scene *s, vint idx, vint tri, int m, int any,
+                            rs_stats *st)
+{
+    vray r;
+    const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
+    vfloat p[9];
+    const vint t9 = tri * 9;
+    for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
+    vfloat t = vsplat(0.0f), u = t, v = t;
+    unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v)) & (unsigned)((1ull << m) - 1u);
+    (void)st;
+    RS_COUNT(st, tri_ops, 1);
+    RS_COUNT(st, tri_issued, RS_W);
+    RS_COUNT(st, tri_active, m);
+    while (bits) {
+        const int l = __builtin_ctz(bits);
+        bits &= bits - 1;
+        const int32_t j = idx[l];
+        if (!(t[l] <= w->rec[8 * (size_t)j + 7])) continue; /* a nearer triangle of this ray came first */
+        ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[tri[l]]);
+    }
+}
+
+/* The watertight test of n rays in[0..n) against a small leaf, n * count <= RS_W, as one
+   operation of ray/triangle pairs (lane l: ray in[l / count], triangle first + l % count),
+   so that a leaf met by a few rays fills one operation instead of count nearly empty ones;
+   a ray's pairs are in triangle order, so every record is the same (pairs_op). */
 static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first, uint32_t count,
                                  const int32_t *in, size_t n, int any, rs_stats *st)
 {
@@ -181,29 +210,9 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
     vint which = __builtin_convertvector((__builtin_convertvector(iota, vfloat) + 0.5f) *
                                              (1.0f / (float)count), vint);
     which = vseli(used, which, vspliti(0));
-    const vint tri = vseli(used, iota - which * (int32_t)count, vspliti(0));
+    const vint tri = vseli(used, iota - which * (int32_t)count, vspliti(0)) + (int32_t)first;
     /* the pool has RS_W entries of room past every substream; lanes past n are not used */
-    const vint idx = vpermutei(vloadi(in), which);
-    (void)st;
-    vray r;
-    const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
-    /* from the triangles the kernel prefetched (the leaf's structure-of-arrays block with
-       lane permutes instead was slower: docs/performance.md) */
-    vfloat p[9];
-    const vint t9 = (tri + (int32_t)first) * 9;
-    for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
-    vfloat t = vsplat(0.0f), u = t, v = t;
-    unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v)) & ((1u << np) - 1u);
-    RS_COUNT(st, tri_ops, 1);
-    RS_COUNT(st, tri_issued, RS_W);
-    RS_COUNT(st, tri_active, np);
-    while (bits) {
-        const int l = __builtin_ctz(bits);
-        bits &= bits - 1;
-        const int32_t j = idx[l];
-        if (!(t[l] <= w->rec[8 * (size_t)j + 7])) continue; /* a nearer triangle of this ray came first */
-        ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[first + (uint32_t)tri[l]]);
-    }
+    pairs_op(w, s, vpermutei(vloadi(in), which), tri, np, any, st);
 }
 
 /* Most ray/triangle pairs one batch of consecutive leaf visits gathers (intersect_pairs). */
@@ -213,36 +222,17 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
    RS_W per operation, where pe and pt have RS_W entries of room past np: the pairs of
    several small leaf visits, listed visit by visit, each visit's rays in order with each
    ray's triangles in leaf order, so that every ray meets its triangles in the order the
-   visits one by one would test them. As in intersect_leaf_pairs, an operation tests its
-   pairs against the tfar the operations before it left, and hits are resolved in pair
-   order against the ray's tfar so far, so every record is the same as there. */
+   visits one by one would test them. An operation tests its pairs against the tfar the
+   operations before it left (pairs_op), so every record is the same as there. */
 static inline void intersect_pairs(stream_ws *w, const rs_scene *s, const int32_t *pe,
                                    const int32_t *pt, size_t np, int any, rs_stats *st)
 {
     const vint iota = viota();
-    (void)st;
     for (size_t c0 = 0; c0 < np; c0 += RS_W) {
         const int m = np - c0 < (size_t)RS_W ? (int)(np - c0) : RS_W;
         const vmask used = iota < m;
-        const vint idx = vseli(used, vloadi(pe + c0), vspliti(pe[c0]));
-        const vint tri = vseli(used, vloadi(pt + c0), vspliti(pt[c0]));
-        vray r;
-        const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
-        vfloat p[9];
-        const vint t9 = tri * 9;
-        for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
-        vfloat t = vsplat(0.0f), u = t, v = t;
-        unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v) & used);
-        RS_COUNT(st, tri_ops, 1);
-        RS_COUNT(st, tri_issued, RS_W);
-        RS_COUNT(st, tri_active, m);
-        while (bits) {
-            const int l = __builtin_ctz(bits);
-            bits &= bits - 1;
-            const int32_t j = idx[l];
-            if (!(t[l] <= w->rec[8 * (size_t)j + 7])) continue; /* a nearer triangle of this ray came first */
-            ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[tri[l]]);
-        }
+        pairs_op(w, s, vseli(used, vloadi(pe + c0), vspliti(pe[c0])),
+                 vseli(used, vloadi(pt + c0), vspliti(pt[c0])), m, any, st);
     }
 }
 

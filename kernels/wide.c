@@ -382,6 +382,15 @@ typedef struct visit {
     size_t finished; /* w->finished when it was pushed */
 } visit;
 
+/* 1 when visit u, a leaf met by fewer than W rays that the stream phase tests (not the
+   single-ray phase: single_below), joins a batch of np ray/triangle pairs without taking
+   it past RS_PAIR_BATCH. */
+static inline int joins_batch(const visit *u, size_t np, size_t single_below)
+{
+    return u->ref.count > 0 && u->len < RS_W && u->len >= single_below &&
+           np + u->len * u->ref.count <= RS_PAIR_BATCH;
+}
+
 /* Drops the rays of in[0..n) that have finished (any hit: their bit in w->done), in place;
    returns how many remain. */
 static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
@@ -443,16 +452,14 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 /* small leaf visits that come next (a node's leaf children are pushed
                    last, so they are popped one after the other) are tested together as
                    ray/triangle pairs, filling operations that one leaf alone leaves
-                   nearly empty; the same tests in the same order (intersect_pairs) */
+                   nearly empty: the same tests in the same order (intersect_pairs); any
+                   hit: rays that an earlier visit of the batch finished are not dropped
+                   first, and their pairs cannot hit (tfar is -inf) */
                 const size_t np0 = v.len * v.ref.count;
-                if (!mt && v.len < RS_W && np0 <= RS_PAIR_BATCH && sp > 0 && stack[sp - 1].ref.count > 0 &&
-                    stack[sp - 1].len < RS_W && stack[sp - 1].len >= single_below &&
-                    np0 + stack[sp - 1].len * stack[sp - 1].ref.count <= RS_PAIR_BATCH) {
+                if (!mt && joins_batch(&v, 0, 0) && sp > 0 && joins_batch(&stack[sp - 1], np0, single_below)) {
                     int32_t pe[RS_PAIR_BATCH + RS_W], pt[RS_PAIR_BATCH + RS_W];
                     size_t np = append_pairs(pe, pt, 0, in, v.len, v.ref.child, v.ref.count);
-                    while (sp > 0 && stack[sp - 1].ref.count > 0 && stack[sp - 1].len < RS_W &&
-                           stack[sp - 1].len >= single_below &&
-                           np + stack[sp - 1].len * stack[sp - 1].ref.count <= RS_PAIR_BATCH) {
+                    while (sp > 0 && joins_batch(&stack[sp - 1], np, single_below)) {
                         const visit u = stack[--sp];
                         RS_COUNT(st, nodes_active, u.len);
                         np = append_pairs(pe, pt, np, w->pool + u.off, u.len, u.ref.child, u.ref.count);
