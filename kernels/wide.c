@@ -333,7 +333,8 @@ static void filter_children(const stream_ws *w, const uint32_t *nd, int nc, cons
     }
     for (int c = 0; c < nc; c++) {
         float sum = 0.0f;
-        for (int l = 0; l < RS_W; l++) sum += acc[c][l];
+        if (!any) /* any hit orders by count: no sums */
+            for (int l = 0; l < RS_W; l++) sum += acc[c][l];
         tsum[c] = sum;
     }
 }
