@@ -71,6 +71,20 @@ static inline void box_slabs(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat 
     *texit = tmax;
 }
 
+/* box_slabs against the box with lower planes x0, y0, z0 and upper planes x1, y1, z1,
+   each lane's near and far plane chosen by the sign of its inverse direction (nx, ny,
+   nz: the lanes where ix, iy, iz < 0). */
+static inline void box_slabs_signed(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
+                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
+                                    vmask nx, vmask ny, vmask nz, vfloat x0, vfloat y0, vfloat z0,
+                                    vfloat x1, vfloat y1, vfloat z1, int robust, int nonneg,
+                                    vfloat *tentry, vfloat *texit)
+{
+    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, x1, x0), vsel(nx, x0, x1),
+              vsel(ny, y1, y0), vsel(ny, y0, y1), vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg,
+              tentry, texit);
+}
+
 /* The slab test (box_slabs; nonneg as there, 0 when unknown): lanes whose segment
    [tnear, tfar] meets the box; *tentry receives the entry distance. */
 static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,

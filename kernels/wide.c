@@ -223,9 +223,8 @@ static inline void filter_group(const float *f, int nc, vint idx, unsigned lanes
         vfloat bx0 = vsplat(f[c]), by0 = vsplat(f[RS_W + c]), bz0 = vsplat(f[2 * RS_W + c]);
         vfloat bx1 = vsplat(f[3 * RS_W + c]), by1 = vsplat(f[4 * RS_W + c]), bz1 = vsplat(f[5 * RS_W + c]);
         vfloat te, tx;
-        box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, bx1, bx0),
-                  vsel(nx, bx0, bx1), vsel(ny, by1, by0), vsel(ny, by0, by1), vsel(nz, bz1, bz0),
-                  vsel(nz, bz0, bz1), robust, nonneg, &te, &tx);
+        box_slabs_signed(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, nx, ny, nz, bx0, by0, bz0,
+                         bx1, by1, bz1, robust, nonneg, &te, &tx);
         unsigned hit = vle_bits(te, tx, lanes);
         if (!any) acc[c] = acc[c] + vkeep(hit, te); /* any hit orders by count */
         cnt[c] += vcompress(out + (size_t)c * stride + cnt[c], idx, hit);
@@ -263,9 +262,8 @@ static inline void filter_pairs(const float *f, int nc, int m, vint idx, vfloat 
     const vfloat by1 = vpermute(vload(f + 4 * RS_W), child), bz1 = vpermute(vload(f + 5 * RS_W), child);
     const vmask nx = ix < 0.0f, ny = iy < 0.0f, nz = iz < 0.0f;
     vfloat te, tx;
-    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, bx1, bx0),
-              vsel(nx, bx0, bx1), vsel(ny, by1, by0), vsel(ny, by0, by1), vsel(nz, bz1, bz0),
-              vsel(nz, bz0, bz1), robust, nonneg, &te, &tx);
+    box_slabs_signed(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, nx, ny, nz, bx0, by0, bz0, bx1,
+                     by1, bz1, robust, nonneg, &te, &tx);
     const unsigned hit = vle_bits(te, tx, (unsigned)((1ull << np) - 1u));
     /* child c's lanes: c, c + nc, c + 2 nc, ... (its rays in group order) */
     unsigned lanes_c = 0;

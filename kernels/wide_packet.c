@@ -80,9 +80,8 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 } else {
                     vfloat x0 = vsplat(bx[c]), y0 = vsplat(bx[RS_W + c]), z0 = vsplat(bx[2 * RS_W + c]);
                     vfloat x1 = vsplat(bx[3 * RS_W + c]), y1 = vsplat(bx[4 * RS_W + c]), z1 = vsplat(bx[5 * RS_W + c]);
-                    box_slabs(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
-                              vsel(nx, x1, x0), vsel(nx, x0, x1), vsel(ny, y1, y0), vsel(ny, y0, y1),
-                              vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg, &te, &tx);
+                    box_slabs_signed(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
+                                     nx, ny, nz, x0, y0, z0, x1, y1, z1, robust, nonneg, &te, &tx);
                 }
                 RS_COUNT(st, box_ops, 1);
                 RS_COUNT(st, box_issued, RS_W);
