@@ -156,8 +156,8 @@ typedef struct rs_options {
     unsigned width;       /* SIMD width of the stream/wide/packet kernels: 4, 8 or 16 (default
                              16 when the library was built for AVX-512, else 8) */
     size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 = default 65536;
-                             a call's n rays go in ceil(n / stream_size) streams of equal
-                             size (to one ray) */
+                             a call's n rays go in streams of equal size (to one ray), as few
+                             as this allows, their number a multiple of threads */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
     rs_stats *stats;      /* NULL (default): no counting; else the counters are added to it */
     size_t single_below;  /* wide kernel: substreams of fewer rays go one ray at a time;

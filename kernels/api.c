@@ -65,13 +65,14 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     case RS_KERNEL_WIDE_PACKET: ks = &wide_packet_sets[wi]; break;
     default: return RS_ERR_ARGUMENT;
     }
-    /* the n rays in ceil(n / stream_size) streams of equal size (the last up to one ray per
-       stream shorter) rather than full streams and a short last one: the threads' shares
-       of whole streams stay even (a short last stream left one thread idle at the end:
-       docs/performance.md), and the streams, hence the results, are the same for any
-       thread count */
+    /* the n rays in streams of equal size (the last up to one ray per stream shorter), as
+       few as stream_size allows, their number rounded up to a multiple of the threads,
+       which take whole streams: full streams and a short last one left a thread idle at
+       the end (docs/performance.md). Only ties between triangles can depend on it. */
     const size_t max_stream = o.stream_size ? o.stream_size : 65536;
-    const size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
+    const size_t nthreads = o.threads > 1 ? o.threads : 1;
+    size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
+    nstreams = (nstreams + nthreads - 1) / nthreads * nthreads;
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, (n + nstreams - 1) / nstreams,
                          o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL };
     if (cfg.stream_size == 0) cfg.stream_size = 1;
