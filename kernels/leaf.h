@@ -52,26 +52,35 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
     return hitany;
 }
 
+/* 1 when the lanes in `lanes` (not none) share their watertight axes (coherent rays): then
+   *p is r with its origin permuted and the identity axes, and perm[] the shared axes (kx,
+   ky, kz), as leaf_intersect_perm takes them. */
+static inline int shared_perm(const vray *r, vmask lanes, vray *p, int perm[3])
+{
+    unsigned act = vmovemask(lanes);
+    if (!act) return 0;
+    int l = __builtin_ctz(act);
+    int32_t kx = VLANE(r->kx, l), ky = VLANE(r->ky, l), kz = VLANE(r->kz, l);
+    if ((vmovemask((r->kx == kx) & (r->ky == ky) & (r->kz == kz)) & act) != act) return 0;
+    perm[0] = kx; perm[1] = ky; perm[2] = kz;
+    const vfloat o[3] = { r->ox, r->oy, r->oz };
+    *p = *r;
+    p->ox = o[kx]; p->oy = o[ky]; p->oz = o[kz];
+    p->kx = vspliti(0); p->ky = vspliti(1); p->kz = vspliti(2);
+    return 1;
+}
+
 /* leaf_intersect_perm, taking the shared-permutation path when every active lane of r has
-   the same watertight axes (coherent rays): r is modified (origin permuted, identity
-   axes). Moller-Trumbore has no axes and takes the plain path. */
-static inline vmask leaf_intersect_shared(const rs_scene *s, uint32_t first, uint32_t count, vray *r,
+   the same watertight axes (shared_perm). Moller-Trumbore has no axes and takes the plain
+   path. */
+static inline vmask leaf_intersect_shared(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
                                           vmask lanes, int mt, int any, int active, rs_stats *st, vfloat *tf,
                                           leaf_best *best)
 {
-    unsigned act = vmovemask(lanes);
-    if (!mt && act) {
-        int l = __builtin_ctz(act);
-        int32_t kx = VLANE(r->kx, l), ky = VLANE(r->ky, l), kz = VLANE(r->kz, l);
-        if ((vmovemask((r->kx == kx) & (r->ky == ky) & (r->kz == kz)) & act) == act) {
-            const int perm[3] = { kx, ky, kz };
-            const vfloat o[3] = { r->ox, r->oy, r->oz };
-            vray p = *r;
-            p.ox = o[kx]; p.oy = o[ky]; p.oz = o[kz];
-            p.kx = vspliti(0); p.ky = vspliti(1); p.kz = vspliti(2);
-            return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
-        }
-    }
+    vray p;
+    int perm[3];
+    if (!mt && shared_perm(r, lanes, &p, perm))
+        return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
     return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL);
 }
 

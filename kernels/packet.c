@@ -4,7 +4,11 @@
  * box; children are visited near-first by the direction of the packet's first active ray
  * along the split axis; at a leaf every triangle is tested against the whole packet. When
  * the packet's rays share their direction signs the slab planes are chosen once per packet,
- * and when they share their watertight axes the triangles are permuted once (leaf.h).
+ * and when they share their watertight axes the origin is permuted once per packet and each
+ * triangle once per leaf visit (leaf.h). The node being visited stays in registers (the
+ * near child of two is visited next, the far one pushed), and the traversal is inlined a
+ * second time with the flags of coherent rays (shared signs and axes, robust bounds,
+ * tnear >= 0) as constants.
  * Compiled once per width and once more with the counters (stats.h). */
 #include "box_test.h"
 #include "scene.h"
@@ -12,17 +16,18 @@
 #include "leaf.h"
 
 /* The lanes of bits among `lanes` whose ray meets one box: planes by each lane's signs,
-   or once for the packet when its rays share them (uniform; neg[a] = the shared sign of
-   axis a is negative). Bits straight from a masked compare (simd.h vle_bits). */
-static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *neg,
+   or once for the packet when its rays share them (uniform; plane[] = the indices into the
+   node's bmin[3] bmax[3] of the near x, far x, near y, far y, near z, far z planes). Bits
+   straight from a masked compare (simd.h vle_bits). */
+static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *plane,
                                   int robust, int nonneg, unsigned lanes)
 {
-    const float *lo[2] = { n->bmin, n->bmax };
     vfloat lx, hx, ly, hy, lz, hz;
     if (uniform) {
-        lx = vsplat(lo[neg[0]][0]); hx = vsplat(lo[!neg[0]][0]);
-        ly = vsplat(lo[neg[1]][1]); hy = vsplat(lo[!neg[1]][1]);
-        lz = vsplat(lo[neg[2]][2]); hz = vsplat(lo[!neg[2]][2]);
+        const float *f = n->bmin; /* bmin[3] then bmax[3] */
+        lx = vsplat(f[plane[0]]); hx = vsplat(f[plane[1]]);
+        ly = vsplat(f[plane[2]]); hy = vsplat(f[plane[3]]);
+        lz = vsplat(f[plane[4]]); hz = vsplat(f[plane[5]]);
     } else {
         vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
         lx = vsel(nx, vsplat(n->bmax[0]), vsplat(n->bmin[0])); hx = vsel(nx, vsplat(n->bmin[0]), vsplat(n->bmax[0]));
@@ -40,6 +45,59 @@ typedef struct pframe {
     unsigned mask;
 } pframe;
 
+/* The packet from the root: pushes, pops, box tests and leaves (closest hit in *best, or
+   any hit). Inlined once with the flags of coherent rays as constants (trace_packet). */
+static inline __attribute__((always_inline)) void
+traverse(const rs_scene *s, vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
+         const int *plane, const unsigned *dneg, unsigned root, int uniform, int shared_axes, int mt, int robust,
+         int nonneg, int any, rs_stats *st)
+{
+    pframe stack[RS_BVH_MAX_DEPTH + 2];
+    int sp = 0;
+    /* the node being visited and its rays; the far child of two waits on the stack */
+    pframe cur = { 0, root };
+    for (;;) {
+        unsigned bits = cur.mask;
+        if (any) bits &= vmovemask(*tf > -__builtin_inff());
+        if (bits) {
+            int active = __builtin_popcount(bits);
+            (void)active;
+            RS_COUNT(st, nodes_active, active);
+            const rs_node *nd = &s->nodes[cur.node];
+            if (nd->count > 0) {
+                if (shared_axes)
+                    leaf_intersect_perm(s, nd->index, nd->count, pr, lanes_of(bits), 0, any, active, st, tf, best,
+                                        perm);
+                else
+                    leaf_intersect_shared(s, nd->index, nd->count, r, lanes_of(bits), mt, any, active, st, tf,
+                                          best);
+            } else {
+                const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
+                unsigned hl = packet_box(r, *tf, l, uniform, plane, robust, nonneg, bits);
+                unsigned hr = packet_box(r, *tf, rn, uniform, plane, robust, nonneg, bits);
+                RS_COUNT(st, box_ops, 2);
+                RS_COUNT(st, box_issued, 2 * RS_W);
+                RS_COUNT(st, box_active, 2 * active);
+                int first = __builtin_ctz(bits);
+                int right_first = (dneg[nd->axis] >> first) & 1;
+                pframe left = { nd->index, hl }, right = { nd->index + 1, hr };
+                pframe near = right_first ? right : left, far = right_first ? left : right;
+                if (near.mask) {
+                    if (far.mask) stack[sp++] = far;
+                    cur = near;
+                    continue;
+                }
+                if (far.mask) {
+                    cur = far;
+                    continue;
+                }
+            }
+        }
+        if (sp == 0) break;
+        cur = stack[--sp];
+    }
+}
+
 static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m, rs_hit *hits,
                          const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
@@ -50,46 +108,28 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     vfloat tf = r.tfar;
     int neg[3];
     const int uniform = shared_signs(&r, valid, neg);
+    /* the near and far planes of x, y, z as indices into a node's bmin[3] bmax[3] */
+    const int plane[6] = { neg[0] ? 3 : 0, neg[0] ? 0 : 3, neg[1] ? 4 : 1, neg[1] ? 1 : 4, neg[2] ? 5 : 2, neg[2] ? 2 : 5 };
     const int nonneg = vall(r.tnear >= 0.0f); /* invalid lanes have tnear = +inf */
+    /* lanes whose direction is negative along each axis (the near child's side) */
+    const unsigned dneg[3] = { vmovemask(r.dx < 0.0f), vmovemask(r.dy < 0.0f), vmovemask(r.dz < 0.0f) };
     leaf_best best = { vsplat(0.0f), vsplat(0.0f), vsplat(0.0f), vspliti((int32_t)RS_INVALID) };
+    /* the watertight axes once per packet when its rays share them (leaf.h) */
+    vray pr = r;
+    int perm[3] = { 0, 1, 2 };
+    const int shared_axes = !mt && shared_perm(&r, valid, &pr, perm);
     if (s->nodes && vany(valid)) {
-        pframe stack[RS_BVH_MAX_DEPTH + 2];
-        int sp = 0;
-        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, neg, robust, nonneg, vmovemask(valid));
+        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, plane, robust, nonneg, vmovemask(valid));
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
-        if (root) stack[sp++] = (pframe){ 0, root };
-        while (sp > 0) {
-            pframe f = stack[--sp];
-            unsigned bits = f.mask;
-            if (any) bits &= vmovemask(tf > -__builtin_inff());
-            if (!bits) continue;
-            int active = __builtin_popcount(bits);
-            (void)active;
-            RS_COUNT(st, nodes_active, active);
-            const rs_node *nd = &s->nodes[f.node];
-            if (nd->count > 0) {
-                leaf_intersect_shared(s, nd->index, nd->count, &r, lanes_of(bits), mt, any, active, st, &tf, &best);
-                continue;
-            }
-            const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
-            unsigned hl = packet_box(&r, tf, l, uniform, neg, robust, nonneg, bits);
-            unsigned hr = packet_box(&r, tf, rn, uniform, neg, robust, nonneg, bits);
-            RS_COUNT(st, box_ops, 2);
-            RS_COUNT(st, box_issued, 2 * RS_W);
-            RS_COUNT(st, box_active, 2 * active);
-            int first = __builtin_ctz(bits);
-            const vfloat *dirs[3] = { &r.dx, &r.dy, &r.dz };
-            int right_first = VLANE(*dirs[nd->axis], first) < 0.0f;
-            int anyl = hl != 0, anyr = hr != 0;
-            if (right_first) {
-                if (anyl) stack[sp++] = (pframe){ nd->index, hl };
-                if (anyr) stack[sp++] = (pframe){ nd->index + 1, hr };
-            } else {
-                if (anyr) stack[sp++] = (pframe){ nd->index + 1, hr };
-                if (anyl) stack[sp++] = (pframe){ nd->index, hl };
-            }
+        if (uniform && shared_axes && robust && nonneg) {
+            if (any)
+                traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, 1, 1, 0, 1, 1, 1, st);
+            else
+                traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, 1, 1, 0, 1, 1, 0, st);
+        } else {
+            traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, uniform, shared_axes, mt, robust, nonneg, any, st);
         }
     }
     packet_write_hits(&best, &r, b, m, hits);
