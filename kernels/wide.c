@@ -479,14 +479,20 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             size_t cnt[RS_W];
             float tsum[RS_W];
             filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, any, st);
-            /* pack the child substreams contiguously, then push them in decreasing key
-               order (the smallest key is visited first) */
+            /* the child substreams stay where the filter wrote them (child c at out +
+               c * stride) while the pool has room for them and a next level of W such
+               regions; past that they are packed contiguously (memmove), so the pool never
+               grows beyond what packing alone needs. Then they are pushed in decreasing
+               key order (the smallest key is visited first). */
+            const int pack = top + (size_t)(nc + RS_W) * stride > w->pool_cap;
             size_t pos = top, k = 0;
             visit kids[RS_W];
             visit_key key[RS_W];
             for (int c = 0; c < nc; c++) {
                 if (cnt[c] == 0) continue;
-                if (pos != top + (size_t)c * stride)
+                if (!pack)
+                    pos = top + (size_t)c * stride;
+                else if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
                 visit kv = { { nd[6 * RS_W + c], nd[7 * RS_W + c] }, pos, cnt[c], 0, w->finished };
                 visit_key kc = make_key(nd[7 * RS_W + c] > 0, cnt[c], tsum[c], any);
@@ -496,6 +502,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 key[q] = kc;
                 pos += cnt[c];
             }
+            if (!pack) pos = top + (size_t)nc * stride;
             for (size_t q = 0; q < k; q++) {
                 kids[q].release = pos;
                 stack[sp++] = kids[q];
