@@ -48,7 +48,7 @@ typedef struct pframe {
 /* The packet from the root: pushes, pops, box tests and leaves (closest hit in *best, or
    any hit). Inlined once with the flags of coherent rays as constants (trace_packet). */
 static inline __attribute__((always_inline)) void
-traverse(const rs_scene *s, vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
+traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
          const int *plane, const unsigned *dneg, unsigned root, int uniform, int shared_axes, int mt, int robust,
          int nonneg, int any, rs_stats *st)
 {

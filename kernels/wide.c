@@ -480,10 +480,11 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             float tsum[RS_W];
             filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, any, st);
             /* the child substreams stay where the filter wrote them (child c at out +
-               c * stride) while the pool has room for them and a next level of W such
-               regions; past that they are packed contiguously (memmove), so the pool never
-               grows beyond what packing alone needs. Then they are pushed in decreasing
-               key order (the smallest key is visited first). */
+               c * stride) when the pool as it is holds them and a next level of W such
+               regions (a child's stride is at most this one), so that leaving them
+               unpacked never grows the pool by itself; otherwise they are packed
+               contiguously (memmove). Then they are pushed in decreasing key order (the
+               smallest key is visited first). */
             const int pack = top + (size_t)(nc + RS_W) * stride > w->pool_cap;
             size_t pos = top, k = 0;
             visit kids[RS_W];
