@@ -92,6 +92,83 @@ static inline void prefetch_records(const stream_ws *w, const int32_t *in, size_
     for (; i < e; i++) __builtin_prefetch(w->rec + 8 * (size_t)in[i]);
 }
 
+#if RS_W == 16 && defined(__AVX512F__)
+/* Within each 128-bit lane j: out[k] = (a, b, c, d)[4j + k], a 4x4 transpose per lane. */
+static inline void transpose4_lanes(__m512 a, __m512 b, __m512 c, __m512 d, __m512 out[4])
+{
+    const __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpackhi_ps(a, b);
+    const __m512 t2 = _mm512_unpacklo_ps(c, d), t3 = _mm512_unpackhi_ps(c, d);
+    out[0] = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    out[1] = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    out[2] = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    out[3] = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+#elif RS_W == 8 && defined(__AVX__)
+/* Within each 128-bit half j: out[k] = (a, b, c, d)[4j + k], a 4x4 transpose per half. */
+static inline void transpose4_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m256 out[4])
+{
+    const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+    const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+    out[0] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    out[1] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    out[2] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    out[3] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+#endif
+
+/* Writes W rays' box-test records (rec: 8 floats per ray, fields f[0..8) lane by lane) and
+   leaf records (lrec: 4 floats per ray, fields g[0..4)). With AVX-512 at W = 16 and AVX at
+   W = 8 the lanes are transposed in registers and stored a vector at a time (GCC's lane by
+   lane stores cost 7-19 % of a cheap scene's time, docs/performance.md); otherwise lane by
+   lane. */
+static inline void store_records(float *rec, const vfloat f[8], float *lrec, const vfloat g[4])
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    __m512 a[4], b[4], c[4];
+    transpose4_lanes((__m512)f[0], (__m512)f[1], (__m512)f[2], (__m512)f[3], a); /* a[k] lane j: ray 4j+k, fields 0-3 */
+    transpose4_lanes((__m512)f[4], (__m512)f[5], (__m512)f[6], (__m512)f[7], b); /* fields 4-7 */
+    for (int h = 0; h < 2; h++) { /* rays 8h .. 8h+7: lanes 2h and 2h+1 */
+        __m512 m[4];
+        for (int k = 0; k < 4; k++)
+            m[k] = h ? _mm512_shuffle_f32x4(a[k], b[k], _MM_SHUFFLE(3, 2, 3, 2))
+                     : _mm512_shuffle_f32x4(a[k], b[k], _MM_SHUFFLE(1, 0, 1, 0));
+        /* m[k] = a[k].lane(2h), a[k].lane(2h+1), b[k].lane(2h), b[k].lane(2h+1) */
+        float *o = rec + 64 * h;
+        _mm512_storeu_ps(o, _mm512_shuffle_f32x4(m[0], m[1], _MM_SHUFFLE(2, 0, 2, 0)));      /* rays 8h+0, 1 */
+        _mm512_storeu_ps(o + 16, _mm512_shuffle_f32x4(m[2], m[3], _MM_SHUFFLE(2, 0, 2, 0))); /* 8h+2, 3 */
+        _mm512_storeu_ps(o + 32, _mm512_shuffle_f32x4(m[0], m[1], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+4, 5 */
+        _mm512_storeu_ps(o + 48, _mm512_shuffle_f32x4(m[2], m[3], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+6, 7 */
+    }
+    transpose4_lanes((__m512)g[0], (__m512)g[1], (__m512)g[2], (__m512)g[3], c); /* c[k] lane j: ray 4j+k */
+    const __m512 p0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 p1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 q0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(3, 2, 3, 2));
+    const __m512 q1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(3, 2, 3, 2));
+    _mm512_storeu_ps(lrec, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));      /* rays 0-3 */
+    _mm512_storeu_ps(lrec + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1))); /* 4-7 */
+    _mm512_storeu_ps(lrec + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0))); /* 8-11 */
+    _mm512_storeu_ps(lrec + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1))); /* 12-15 */
+#elif RS_W == 8 && defined(__AVX__)
+    __m256 a[4], b[4], c[4];
+    transpose4_halves((__m256)f[0], (__m256)f[1], (__m256)f[2], (__m256)f[3], a); /* a[k] half j: ray 4j+k, fields 0-3 */
+    transpose4_halves((__m256)f[4], (__m256)f[5], (__m256)f[6], (__m256)f[7], b); /* fields 4-7 */
+    for (int k = 0; k < 4; k++) {
+        _mm256_storeu_ps(rec + 8 * k, _mm256_permute2f128_ps(a[k], b[k], 0x20));      /* ray k */
+        _mm256_storeu_ps(rec + 8 * (4 + k), _mm256_permute2f128_ps(a[k], b[k], 0x31)); /* ray 4+k */
+    }
+    transpose4_halves((__m256)g[0], (__m256)g[1], (__m256)g[2], (__m256)g[3], c); /* c[k] half j: ray 4j+k */
+    _mm256_storeu_ps(lrec, _mm256_permute2f128_ps(c[0], c[1], 0x20));      /* rays 0, 1 */
+    _mm256_storeu_ps(lrec + 8, _mm256_permute2f128_ps(c[2], c[3], 0x20));  /* 2, 3 */
+    _mm256_storeu_ps(lrec + 16, _mm256_permute2f128_ps(c[0], c[1], 0x31)); /* 4, 5 */
+    _mm256_storeu_ps(lrec + 24, _mm256_permute2f128_ps(c[2], c[3], 0x31)); /* 6, 7 */
+#else
+    for (int l = 0; l < RS_W; l++) {
+        for (int k = 0; k < 8; k++) rec[8 * l + k] = f[k][l];
+        for (int k = 0; k < 4; k++) lrec[4 * l + k] = g[k][l];
+    }
+#endif
+}
+
 /* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
    indices are written to idx (in order). */
 static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
@@ -106,15 +183,9 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
         vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
         vint kp = r.kx | (r.ky << 2) | (r.kz << 4);
         vstore(w->tscale + i, r.tscale);
-        for (int l = 0; l < RS_W; l++) {
-            float *q = w->rec + 8 * (i + (size_t)l);
-            q[0] = r.ox[l]; q[1] = r.oy[l]; q[2] = r.oz[l]; q[3] = r.tnear[l];
-            q[4] = r.ix[l]; q[5] = r.iy[l]; q[6] = r.iz[l]; q[7] = r.tfar[l];
-            float *e = w->lrec + 4 * (i + (size_t)l);
-            e[0] = r.sx[l]; e[1] = r.sy[l]; e[2] = r.sz[l];
-            const int32_t axes = kp[l];
-            memcpy(&e[3], &axes, sizeof axes);
-        }
+        const vfloat rf[8] = { r.ox, r.oy, r.oz, r.tnear, r.ix, r.iy, r.iz, r.tfar };
+        const vfloat lf[4] = { r.sx, r.sy, r.sz, vasfloat(kp) };
+        store_records(w->rec + 8 * i, rf, w->lrec + 4 * i, lf);
         vstorei(w->prim + i, vspliti((int32_t)RS_INVALID));
         k += vcompress(idx + k, viota() + (int32_t)i, vmovemask(ok));
     }
