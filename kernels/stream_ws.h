@@ -118,9 +118,10 @@ static inline void transpose4_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m
 
 /* Writes W rays' box-test records (rec: 8 floats per ray, fields f[0..8) lane by lane) and
    leaf records (lrec: 4 floats per ray, fields g[0..4)). With AVX-512 at W = 16 and AVX at
-   W = 8 the lanes are transposed in registers and stored a vector at a time (GCC's lane by
-   lane stores cost 7-19 % of a cheap scene's time, docs/performance.md); otherwise lane by
-   lane. */
+   W = 8 the lanes are transposed in registers and stored a vector at a time (GCC compiled
+   the lane-by-lane form into inserts and scalar stores, most of a set-up that took 7-19 % of
+   the time on sibenik, the conference and the cornell box: docs/performance.md); otherwise
+   lane by lane. */
 static inline void store_records(float *rec, const vfloat f[8], float *lrec, const vfloat g[4])
 {
 #if RS_W == 16 && defined(__AVX512F__)
