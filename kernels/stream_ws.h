@@ -116,6 +116,39 @@ static inline void transpose4_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m
 }
 #endif
 
+/* Writes W records of four 32-bit fields (fields g[0..4), record l from lane l) to out[0..4W)
+   (any 32-bit fields: stored as bits, never read as floats): with
+   AVX-512 at W = 16 and AVX at W = 8 transposed in registers and stored a vector at a time,
+   otherwise lane by lane. */
+static inline void store_quads(float *out, const vfloat g[4])
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    __m512 c[4];
+    transpose4_lanes((__m512)g[0], (__m512)g[1], (__m512)g[2], (__m512)g[3], c); /* c[k] lane j: record 4j+k */
+    const __m512 p0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 p1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 q0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(3, 2, 3, 2));
+    const __m512 q1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(3, 2, 3, 2));
+    _mm512_storeu_ps(out, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));      /* records 0-3 */
+    _mm512_storeu_ps(out + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1))); /* 4-7 */
+    _mm512_storeu_ps(out + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0))); /* 8-11 */
+    _mm512_storeu_ps(out + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1))); /* 12-15 */
+#elif RS_W == 8 && defined(__AVX__)
+    __m256 c[4];
+    transpose4_halves((__m256)g[0], (__m256)g[1], (__m256)g[2], (__m256)g[3], c); /* c[k] half j: record 4j+k */
+    _mm256_storeu_ps(out, _mm256_permute2f128_ps(c[0], c[1], 0x20));      /* records 0, 1 */
+    _mm256_storeu_ps(out + 8, _mm256_permute2f128_ps(c[2], c[3], 0x20));  /* 2, 3 */
+    _mm256_storeu_ps(out + 16, _mm256_permute2f128_ps(c[0], c[1], 0x31)); /* 4, 5 */
+    _mm256_storeu_ps(out + 24, _mm256_permute2f128_ps(c[2], c[3], 0x31)); /* 6, 7 */
+#else
+    for (int l = 0; l < RS_W; l++)
+        for (int k = 0; k < 4; k++) {
+            const float x = g[k][l]; /* any 32-bit field: copied as bits */
+            memcpy(out + 4 * l + k, &x, sizeof x);
+        }
+#endif
+}
+
 /* Writes W rays' box-test records (rec: 8 floats per ray, fields f[0..8) lane by lane) and
    leaf records (lrec: 4 floats per ray, fields g[0..4)). With AVX-512 at W = 16 and AVX at
    W = 8 the lanes are transposed in registers and stored a vector at a time (GCC compiled
@@ -125,7 +158,7 @@ static inline void transpose4_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m
 static inline void store_records(float *rec, const vfloat f[8], float *lrec, const vfloat g[4])
 {
 #if RS_W == 16 && defined(__AVX512F__)
-    __m512 a[4], b[4], c[4];
+    __m512 a[4], b[4];
     transpose4_lanes((__m512)f[0], (__m512)f[1], (__m512)f[2], (__m512)f[3], a); /* a[k] lane j: ray 4j+k, fields 0-3 */
     transpose4_lanes((__m512)f[4], (__m512)f[5], (__m512)f[6], (__m512)f[7], b); /* fields 4-7 */
     for (int h = 0; h < 2; h++) { /* rays 8h .. 8h+7: lanes 2h and 2h+1 */
@@ -140,33 +173,21 @@ static inline void store_records(float *rec, const vfloat f[8], float *lrec, con
         _mm512_storeu_ps(o + 32, _mm512_shuffle_f32x4(m[0], m[1], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+4, 5 */
         _mm512_storeu_ps(o + 48, _mm512_shuffle_f32x4(m[2], m[3], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+6, 7 */
     }
-    transpose4_lanes((__m512)g[0], (__m512)g[1], (__m512)g[2], (__m512)g[3], c); /* c[k] lane j: ray 4j+k */
-    const __m512 p0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(1, 0, 1, 0));
-    const __m512 p1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(1, 0, 1, 0));
-    const __m512 q0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(3, 2, 3, 2));
-    const __m512 q1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(3, 2, 3, 2));
-    _mm512_storeu_ps(lrec, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));      /* rays 0-3 */
-    _mm512_storeu_ps(lrec + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1))); /* 4-7 */
-    _mm512_storeu_ps(lrec + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0))); /* 8-11 */
-    _mm512_storeu_ps(lrec + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1))); /* 12-15 */
+    store_quads(lrec, g);
 #elif RS_W == 8 && defined(__AVX__)
-    __m256 a[4], b[4], c[4];
+    __m256 a[4], b[4];
     transpose4_halves((__m256)f[0], (__m256)f[1], (__m256)f[2], (__m256)f[3], a); /* a[k] half j: ray 4j+k, fields 0-3 */
     transpose4_halves((__m256)f[4], (__m256)f[5], (__m256)f[6], (__m256)f[7], b); /* fields 4-7 */
     for (int k = 0; k < 4; k++) {
         _mm256_storeu_ps(rec + 8 * k, _mm256_permute2f128_ps(a[k], b[k], 0x20));      /* ray k */
         _mm256_storeu_ps(rec + 8 * (4 + k), _mm256_permute2f128_ps(a[k], b[k], 0x31)); /* ray 4+k */
     }
-    transpose4_halves((__m256)g[0], (__m256)g[1], (__m256)g[2], (__m256)g[3], c); /* c[k] half j: ray 4j+k */
-    _mm256_storeu_ps(lrec, _mm256_permute2f128_ps(c[0], c[1], 0x20));      /* rays 0, 1 */
-    _mm256_storeu_ps(lrec + 8, _mm256_permute2f128_ps(c[2], c[3], 0x20));  /* 2, 3 */
-    _mm256_storeu_ps(lrec + 16, _mm256_permute2f128_ps(c[0], c[1], 0x31)); /* 4, 5 */
-    _mm256_storeu_ps(lrec + 24, _mm256_permute2f128_ps(c[2], c[3], 0x31)); /* 6, 7 */
+    store_quads(lrec, g);
 #else
     for (int l = 0; l < RS_W; l++) {
         for (int k = 0; k < 8; k++) rec[8 * l + k] = f[k][l];
-        for (int k = 0; k < 4; k++) lrec[4 * l + k] = g[k][l];
     }
+    store_quads(lrec, g);
 #endif
 }
 
@@ -355,7 +376,18 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
 /* Writes the hits of rays [b, b+n) from the workspace. */
 static void stream_write_hits(const stream_ws *w, size_t b, size_t n, rs_hit *hits)
 {
-    for (size_t i = 0; i < n; i++) {
+    size_t i0 = 0;
+    if (sizeof(rs_hit) == 16) { /* {t, u, v, prim}: W records of four fields at a time */
+        for (; i0 + RS_W <= n; i0 += RS_W) {
+            const vint prim = vloadi(w->prim + i0);
+            const vmask hit = prim != (int32_t)RS_INVALID;
+            const vfloat g[4] = { vsel(hit, vload(w->ht + i0) * vload(w->tscale + i0), vsplat(__builtin_inff())),
+                                  vsel(hit, vload(w->hu + i0), vsplat(0.0f)), vsel(hit, vload(w->hv + i0), vsplat(0.0f)),
+                                  vasfloat(prim) };
+            store_quads((float *)(hits + b + i0), g);
+        }
+    }
+    for (size_t i = i0; i < n; i++) {
         rs_hit *h = &hits[b + i];
         if (w->prim[i] == (int32_t)RS_INVALID) {
             rs_hit_miss(h);
