@@ -173,7 +173,6 @@ static inline void store_records(float *rec, const vfloat f[8], float *lrec, con
         _mm512_storeu_ps(o + 32, _mm512_shuffle_f32x4(m[0], m[1], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+4, 5 */
         _mm512_storeu_ps(o + 48, _mm512_shuffle_f32x4(m[2], m[3], _MM_SHUFFLE(3, 1, 3, 1))); /* 8h+6, 7 */
     }
-    store_quads(lrec, g);
 #elif RS_W == 8 && defined(__AVX__)
     __m256 a[4], b[4];
     transpose4_halves((__m256)f[0], (__m256)f[1], (__m256)f[2], (__m256)f[3], a); /* a[k] half j: ray 4j+k, fields 0-3 */
@@ -182,13 +181,11 @@ static inline void store_records(float *rec, const vfloat f[8], float *lrec, con
         _mm256_storeu_ps(rec + 8 * k, _mm256_permute2f128_ps(a[k], b[k], 0x20));      /* ray k */
         _mm256_storeu_ps(rec + 8 * (4 + k), _mm256_permute2f128_ps(a[k], b[k], 0x31)); /* ray 4+k */
     }
-    store_quads(lrec, g);
 #else
-    for (int l = 0; l < RS_W; l++) {
+    for (int l = 0; l < RS_W; l++)
         for (int k = 0; k < 8; k++) rec[8 * l + k] = f[k][l];
-    }
-    store_quads(lrec, g);
 #endif
+    store_quads(lrec, g);
 }
 
 /* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
