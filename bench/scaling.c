@@ -27,11 +27,10 @@ typedef struct job {
 static void run(void *p)
 {
     job *j = p;
-    if (j->e) { embree_ref_trace(j->e, j->r, j->n, j->h, 0, j->call, 2); return; }
+    if (j->e) { embree_plain_trace(j->e, j->r, j->n, j->h, 0, j->call, 2, 0); return; }
     rs_options o;
     rs_options_default(&o);
     o.kernel = RS_KERNEL_WIDE;
-    o.width = 16;
     o.threads = j->threads;
     o.stream_size = j->stream;
     rs_trace_closest(j->s, j->r, j->n, j->h, &o);

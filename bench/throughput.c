@@ -1,6 +1,8 @@
 /* rsbench-throughput: Mrays/s of each raysift kernel (scalar; stream and packet at
- * W = 4, 8, 16) and of Embree's calls (rtcIntersect1, 4/8/16 incoherent, 16 coherent, 1M)
- * on the same rays, in the same process, for primary and diffuse-bounce rays, closest and
+ * W = 4, 8, 16) and of Embree's calls (rtcIntersect1, 4/8/16 incoherent and coherent, 1M;
+ * rtcOccluded likewise for any hit), timed through the plain yardstick
+ * (embree_plain_trace: fill, call, copy out) with its packing cost beside each row, on the
+ * same rays, in the same process, for primary and diffuse-bounce rays, closest and
  * any hit, 1 and 2 threads; medians of repeated runs after a warm-up; every result
  * validated against the double-precision reference after timing. Primary rays are laid out
  * in 64x64-pixel tiles of 4x4 blocks whose halves and quarters are the 4x2 and 2x2 blocks,
@@ -49,6 +51,7 @@ typedef struct job {
     size_t n;
     rs_hit *hits;
     int any, embree_call, threads;
+    int pack_only; /* Embree rows' self-check: the timed loop without the Embree call */
     rs_options opt;
 } job;
 
@@ -81,6 +84,8 @@ static const backend_def backends[] = {
     { "embree-4", RS_KERNEL_SCALAR, 8, 0, EMBREE_4, 0 },
     { "embree-8", RS_KERNEL_SCALAR, 8, 0, EMBREE_8, 0 },
     { "embree-16", RS_KERNEL_SCALAR, 8, 0, EMBREE_16, 0 },
+    { "embree-4c", RS_KERNEL_SCALAR, 8, 0, EMBREE_4C, 0 },
+    { "embree-8c", RS_KERNEL_SCALAR, 8, 0, EMBREE_8C, 0 },
     { "embree-16c", RS_KERNEL_SCALAR, 8, 0, EMBREE_16C, 0 },
     { "embree-1M", RS_KERNEL_SCALAR, 8, 0, EMBREE_1M, 0 },
 };
@@ -129,7 +134,7 @@ static int backend_selected(const char *name)
 static void run_job(void *p)
 {
     job *j = p;
-    if (j->e) embree_ref_trace(j->e, j->rays, j->n, j->hits, j->any, (embree_call)j->embree_call, (unsigned)j->threads);
+    if (j->e) embree_plain_trace(j->e, j->rays, j->n, j->hits, j->any, (embree_call)j->embree_call, (unsigned)j->threads, j->pack_only);
     else if (j->any) rs_trace_any(j->s, j->rays, j->n, j->hits, &j->opt);
     else rs_trace_closest(j->s, j->rays, j->n, j->hits, &j->opt);
 }
@@ -141,7 +146,7 @@ int main(int argc, char **argv)
     if (!csv || !bcsv) { perror(argv[1]); return 2; }
     int res = atoi(argv[3]), runs = atoi(argv[4]);
     fprintf(bcsv, "scene,triangles,raysift_build_s,raysift_bytes_per_tri,embree_build_s,embree_bytes_per_tri\n");
-    fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits\n");
+    fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits,pack_share\n");
     printf("%-28s %-8s %-7s %-16s %3s %10s %16s %s\n", "scene", "rays", "query", "backend", "thr", "Mrays/s", "min..max", "check");
     for (int a = 5; a < argc; a++) {
         scene_data sd;
@@ -172,6 +177,11 @@ int main(int argc, char **argv)
             exact_result *er = malloc((n ? n : 1) * sizeof *er);
             exact_ref_classify(ref, &rays, n, er);
             rs_hit *hits = malloc((n ? n : 1) * sizeof *hits);
+            /* the yardstick hands the rays to Embree as they are: checked once, here */
+            size_t unfit = embree_plain_first_unfit(&rays, n);
+            if (unfit < n)
+                fprintf(stderr, "rsbench-throughput: %s %s ray %zu is unfit for Embree: no Embree rows\n", used,
+                        set_names[r], unfit);
             for (int any = 0; any < 2; any++)
                 for (int threads = 1; threads <= 2; threads++) {
                     for (size_t c = 0; c < sizeof backends / sizeof *backends; c++) {
@@ -180,7 +190,8 @@ int main(int argc, char **argv)
                            plot); the slow baselines (scalar, packets) at 2 threads only */
                         if (threads == 1 && bd->two_threads_only) continue;
                         if (!backend_selected(bd->name)) continue;
-                        job j = { s, bd->embree_call >= 0 ? e : NULL, &rays, n, hits, any, bd->embree_call, threads, { 0 } };
+                        if (bd->embree_call >= 0 && (!e || unfit < n)) continue;
+                        job j = { s, bd->embree_call >= 0 ? e : NULL, &rays, n, hits, any, bd->embree_call, threads, 0, { 0 } };
                         rs_options_default(&j.opt);
                         j.opt.threads = (unsigned)threads;
                         j.opt.kernel = bd->kernel;
@@ -194,6 +205,15 @@ int main(int argc, char **argv)
                             j.opt.single_below = (size_t)strtoull(sbv, NULL, 10);
                         const char *backend = bd->name;
                         timing t = time_runs(run_job, &j, runs);
+                        /* the self-check (issue 14): how much of an Embree row is packing */
+                        double pack_share = -1.0;
+                        if (j.e) {
+                            j.pack_only = 1;
+                            timing tp = time_runs(run_job, &j, runs);
+                            j.pack_only = 0;
+                            pack_share = tp.median / t.median;
+                            run_job(&j); /* the real hits again, for the check below */
+                        }
                         /* validation after timing: hit/miss always; prim only where the
                            backend reports it (closest hit) */
                         exact_score sc = exact_score_hits(er, hits, n);
@@ -210,12 +230,14 @@ int main(int argc, char **argv)
                             }
                         }
                         const char *verdict = wrong == 0 && sc.lost == 0 && sc.false_hit == 0 ? "ok" : "MISMATCH";
-                        printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s\n", used, set_names[r],
+                        char pack[32] = "";
+                        if (pack_share >= 0) snprintf(pack, sizeof pack, " pack %.1f%%", 100 * pack_share);
+                        printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s%s\n", used, set_names[r],
                                any ? "any" : "closest", backend, threads, n / t.median * 1e-6, n / t.max * 1e-6,
-                               n / t.min * 1e-6, verdict);
-                        fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu\n", used, set_names[r],
+                               n / t.min * 1e-6, verdict, pack);
+                        fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu,%.4f\n", used, set_names[r],
                                 any ? "any" : "closest", backend, threads, n, n / t.median * 1e-6, n / t.max * 1e-6,
-                                n / t.min * 1e-6, wrong, sc.lost, sc.false_hit, sc.clear_hit);
+                                n / t.min * 1e-6, wrong, sc.lost, sc.false_hit, sc.clear_hit, pack_share);
                         fflush(stdout);
                     }
                 }

@@ -10,7 +10,8 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", "wide-packet", NULL };
+static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", "wide-packet", "embree-plain", NULL };
+enum { K_EMBREE = 1, K_EMBREE_PLAIN = 6 };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 static const char *const emodes[] = { "default", "robust", NULL };
@@ -30,7 +31,11 @@ static void usage(void)
            "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"
            "                     (stream filtering over the binary tree) | packet (SIMD packets of\n"
            "                     W consecutive rays) | wide-packet (packets over the W-ary tree) |\n"
-           "                     scalar (the reference) | embree (Embree 3)\n"
+           "                     scalar (the reference) | embree (Embree 3 behind raysift's ray\n"
+           "                     rule: invalid rays are misses, directions scaled; for checking)\n"
+           "                     | embree-plain (Embree 3 called plainly, the bench's yardstick:\n"
+           "                     rays handed over as they are, refused if Embree would reject one;\n"
+           "                     any-hit reports prim 0, t 0)\n"
            "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
            "                     the library was built for AVX-512, else 8)\n"
            "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
@@ -101,7 +106,8 @@ int cmd_trace(int argc, char **argv)
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
     }
     if (!scene || !in || !out) cli_fail("trace", "--scene, --rays and --out are required (see 'raysift trace --help')");
-    if (stats && kernel == 1) cli_fail("trace", "--stats is not available for --kernel embree");
+    const int is_embree = kernel == K_EMBREE || kernel == K_EMBREE_PLAIN;
+    if (stats && is_embree) cli_fail("trace", "--stats is not available for --kernel %s", kernels[kernel]);
     check_writable(out);
 
     char err[1024];
@@ -110,10 +116,16 @@ int cmd_trace(int argc, char **argv)
     scene_data sd;
     rs_scene *s = NULL;
     embree_ref *e = NULL;
-    if (kernel == 1) {
+    if (kernel == K_EMBREE_PLAIN) {
+        rs_rays v = ray_buffer_view(&rb);
+        size_t bad = embree_plain_first_unfit(&v, rb.count);
+        if (bad < rb.count)
+            cli_fail("trace", "%s: ray %zu is unfit for --kernel embree-plain (NaN/Inf, a zero or huge direction, or tnear < 0); use --kernel embree", in, bad);
+    }
+    if (is_embree) {
         if (scene_load(scene, &sd, quiet, err, sizeof err) != 0) cli_fail("trace", "%s", err);
         rs_mesh m = cli_mesh(&sd);
-        e = embree_ref_create(&m, emode == 1, any, threads, err, sizeof err);
+        e = embree_ref_create(&m, emode == 1, any && kernel == K_EMBREE, threads, err, sizeof err);
         if (!e) cli_fail("trace", "%s: %s", scene, err);
     } else {
         s = cli_load_scene("trace", scene, &sd, threads, quiet);
@@ -129,7 +141,9 @@ int cmd_trace(int argc, char **argv)
         /* counters: one run's worth */
         memset(&st, 0, sizeof st);
         double t0 = cli_now();
-        if (e) {
+        if (e && kernel == K_EMBREE_PLAIN) {
+            embree_plain_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads, 0);
+        } else if (e) {
             embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
         } else {
             rs_options opt;
@@ -160,7 +174,8 @@ int cmd_trace(int argc, char **argv)
         size_t nh = 0;
         for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
         char wdesc[32] = "";
-        if (kernel >= 2) snprintf(wdesc, sizeof wdesc, " W=%u", width);
+        if (kernel >= 2 && !is_embree) snprintf(wdesc, sizeof wdesc, " W=%u", width);
+        else if (is_embree) snprintf(wdesc, sizeof wdesc, " %s", embree_call_name((embree_call)ecall));
         fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s%s, %u threads)\n",
                 rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kernels[kernel], wdesc,
                 any ? " any-hit" : "", threads);

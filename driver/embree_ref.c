@@ -6,6 +6,7 @@
  * tiny direction. Flush-to-zero and denormals-are-zero are set on every calling thread
  * and restored afterwards. */
 #include "embree_ref.h"
+#include "embree_ref_priv.h"
 
 #define RS_W 1 /* the scalar instantiation of the kernels' ray set-up */
 #include "../kernels/ray.h"
@@ -20,13 +21,7 @@
 #include <time.h>
 #include <xmmintrin.h>
 
-struct embree_ref {
-    long long bytes; /* Embree's allocations, from its memory monitor (first member: see below) */
-    RTCDevice device;
-    RTCScene scene;
-    double build_seconds;
-    int record_any;
-};
+/* struct embree_ref: embree_ref_priv.h */
 
 static const char *call_names[EMBREE_CALL_COUNT] = { "1", "4", "8", "16", "4c", "8c", "16c", "1M" };
 

@@ -36,7 +36,8 @@ size_t embree_ref_bytes(const embree_ref *e);
 /* The Embree version string and the ISA it reports. */
 const char *embree_ref_version(void);
 
-/* Traces n rays like rs_trace_closest (any = 0) or rs_trace_any (any = 1), writing the same
+/* The validated path (for correctness: `raysift trace --kernel embree`, the tests, the error
+   study; never timed against raysift). Traces n rays like rs_trace_closest (any = 0) or rs_trace_any (any = 1), writing the same
    hit records (Embree's u, v; prim = primID). Invalid rays (raysift's definition) are misses
    and are never handed to Embree; negative tnear is clamped to 0 (Embree requires >= 0).
    With any = 1, a scene made with record_any and call EMBREE_1, an occlusion filter records
@@ -44,5 +45,22 @@ const char *embree_ref_version(void);
    threads > 1 splits the rays over OpenMP threads. */
 void embree_ref_trace(const embree_ref *e, const rs_rays *rays, size_t n, rs_hit *hits, int any,
                       embree_call call, unsigned threads);
+
+/* The timed yardstick (embree_plain.c): Embree as a competent user calls it. The timed
+   work is only: fill Embree's ray structs from rays (a valid mask only for a partial last
+   packet), call, copy the answer out: closest hit t = tfar, u, v, prim = primID, a miss the
+   miss record; any hit (plain rtcOccluded, no filter) prim 0, t 0 on a hit. The rays are
+   handed over as they are: each must be fit for Embree (embree_plain_first_unfit).
+   threads > 1: an OpenMP team of that many threads takes the same equal chunks of at most
+   65,536 rays that rs_trace_* uses, dynamically. pack_only: the same loop with the Embree
+   call left out, for the report's packing-cost self-check (hits are then meaningless). */
+void embree_plain_trace(const embree_ref *e, const rs_rays *rays, size_t n, rs_hit *hits, int any,
+                        embree_call call, unsigned threads, int pack_only);
+
+/* Index of the first ray Debian's asserting Embree build must not be handed (a NaN or Inf
+   in origin or direction, a coordinate beyond 1e18, max |direction| below 1e-18, tnear
+   negative, NaN or infinite, tfar NaN), or n when every ray is fit. O(n); call it once,
+   outside any timing. */
+size_t embree_plain_first_unfit(const rs_rays *rays, size_t n);
 
 #endif /* RS_EMBREE_REF_H */
