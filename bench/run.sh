@@ -35,7 +35,7 @@ stamp "2/5 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their 
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$OUT/build.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
 stamp "3/5 speed against error"
-"$B/rsbench-error" "$OUT/error.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
+"$B/rsbench-error" "$OUT/error.csv" "$OUT/error_holes.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
 stamp "4/5 scaling"
 # shellcheck disable=SC2086
 "$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
@@ -51,28 +51,33 @@ rm -f "$OUT/render_tmp.png"
 # ---- plots (gnuplot, pngcairo) ----
 PLOT_NOTE=""
 if command -v gnuplot >/dev/null 2>&1; then
-  awk -F, 'NR > 1 { gsub(/"/, "", $1); print $12, $11, "\"" $1 "\"" }' "$OUT/error.csv" > "$OUT/error.dat"
+  # holes per million over every hard case (column 7), zero drawn at the floor 0.1; Mrays/s (column 14)
+  awk -F, 'NR > 1 { gsub(/"/, "", $1); h = $7 > 0.1 ? $7 : 0.1; print h, $14, "\"" $1 "\"" }' "$OUT/error.csv" > "$OUT/error.dat"
   gnuplot <<EOF
 set terminal pngcairo size 900,560 font "sans,11"
 set datafile separator whitespace
 set output "$OUT/speed_vs_error.png"
-set title "Speed against error: diffuse rays (conference or stand-in), 2 threads"
-set xlabel "holes per million rays through vertices and edges of a closed sphere (0, 1e4, 1e5, 1e6 from the origin)"
-set ylabel "Mrays/s"
+set title "Speed against error: holes on exact vertex, edge, grazing and grid rays; speed on diffuse rays"
+set xlabel "holes per million must-hit rays (log; 0 drawn at 0.1)"
+set ylabel "Mrays/s, diffuse rays, 2 threads (log)"
+set logscale xy
 set grid
 set key off
-set xrange [-1:*]
-plot "$OUT/error.dat" using 2:1 with points pt 7 ps 1.6, "" using 2:1:3 with labels offset 0,1 font "sans,9"
+set xrange [0.05:*]
+set arrow from 0.1, graph 0 to 0.1, graph 1 nohead dt 2 lc rgb "#888888"
+plot "$OUT/error.dat" using 1:2 with points pt 7 ps 1.6, "" using 1:2:3 with labels offset 0,1 font "sans,9"
+unset arrow
+unset logscale
 set datafile separator ","
 set output "$OUT/scaling_triangles.png"
 set title "Time per diffuse ray against scene size (procedural forest), 2 threads"
 set xlabel "triangles"; set ylabel "ns per ray"; set logscale x; set key top left; unset xrange
-plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide W=16", \
+plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide (default width)", \
      "" every ::1 using 1:3 with linespoints lw 2 title "Embree best call"
 set output "$OUT/scaling_length.png"
-set title "Time per diffuse ray against stream length (raysift wide W=16, 1 thread)"
+set title "Time per diffuse ray against stream length (raysift wide, default width, 1 thread)"
 set xlabel "rays per stream"; set ylabel "ns per ray"; set logscale x 4
-plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide W=16"
+plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide (default width)"
 EOF
   # threads: diffuse closest, raysift wide16 and Embree's best, 1 vs 2 threads
   awk -F, 'NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1);
@@ -125,7 +130,7 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k
 echo
 echo "## 2. Throughput against Embree"
 echo
-echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels split a call's rays into equal streams of at most 65,536 rays, as many as a multiple of the threads; wide8-single is the wide kernel's single-ray phase alone (every ray one at a time from the root; the default never switches). widepacket: packets over the wide tree. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 16c (coherent flag), rtcIntersect1M; any-hit uses the rtcOccluded counterparts."
+echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels split a call's rays into equal streams of at most 65,536 rays, as many as a multiple of the threads; wide8-single is the wide kernel's single-ray phase alone (every ray one at a time from the root; the default never switches). widepacket: packets over the wide tree. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 4c/8c/16c (coherent flag), rtcIntersect1M; any hit uses the plain rtcOccluded counterparts (no filter). Every Embree row is timed through the yardstick (\`driver/embree_plain.c\`, \`raysift trace --kernel embree-plain\`): the timed loop only fills Embree's ray structs from the SoA arrays, calls, and copies the answer out, with flush-to-zero and denormals-are-zero set once per thread; the rays were checked once beforehand to be fit for Embree. The team: both libraries run in an OpenMP team of the row's thread count over the same equal chunks of at most 65,536 rays taken dynamically (raysift's packet kernels: chunks of 1,024 rays); one thread runs on the calling thread. \"pack\" beside an Embree row is the self-check: the same timed loop with the Embree call left out, as a share of the row's time. The validated path (raysift's ray rule, direction scaling: \`--kernel embree\`) serves the tests only."
 echo
 echo "### Best raysift kernel against Embree's best call (2 threads)"
 echo
@@ -142,7 +147,7 @@ awk -F, "$BEST_AWK"'
     printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** | %.2f..%.2f |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k],
       (em[k] > 0 ? rs[k] / em[k] : 0), (ehi[k] > 0 ? rlo[k] / ehi[k] : 0), (elo[k] > 0 ? rhi[k] / elo[k] : 0) } }' "$OUT/throughput.csv"
 echo
-echo "### Targets (issue 7): raysift's best at >= 1.0x Embree's best (aim 1.3x), 2 threads"
+echo "### Targets (issues 7 and 16): raysift's best at >= 1.0x Embree's best called plainly (aim 1.3x), 2 threads"
 echo
 echo "| scene | rays | query | ratio | >= 1.0 | >= 1.3 |"
 echo "|---|---|---|---|---|---|"
@@ -153,18 +158,25 @@ awk -F, "$BEST_AWK"'
 echo
 echo "### Every configuration"
 echo
-echo "| scene | rays | query | backend | threads | Mrays/s | min..max | check |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| scene | rays | query | backend | threads | Mrays/s | min..max | check | pack |"
+echo "|---|---|---|---|---|---|---|---|---|"
 awk -F, 'NR > 1 { gsub(/"/, "", $1); verdict = ($10 == 0 && $11 == 0 && $12 == 0) ? "ok" : "MISMATCH";
-    printf "| %s | %s | %s | %s | %s | %.2f | %.2f..%.2f | %s |\n", $1, $2, $3, $4, $5, $7, $8, $9, verdict }' "$OUT/throughput.csv"
+    pack = $14 >= 0 ? sprintf("%.1f %%", 100 * $14) : "";
+    printf "| %s | %s | %s | %s | %s | %.2f | %.2f..%.2f | %s | %s |\n", $1, $2, $3, $4, $5, $7, $8, $9, verdict, pack }' "$OUT/throughput.csv"
 echo
 echo "## 3. Speed against error"
 echo
-echo "Holes: rays that cross a closed sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles, shared vertices) at its vertices and at points of its edges, from origins 1000 triangle sizes away, must all hit; the sphere at the origin and translated to 1e4, 1e5 and 1e6 (radius 1, or 1e-4 of the distance), $ERR_RAYS rays each. The grid cube column: rays exactly through the vertices and edges of a 32^3 integer-grid cube (all four offsets together; exact dyadic inputs). Wrong triangles and t error: on the diffuse bounce rays of the named scene, against the double-precision reference, clear interior hits only. Throughput: the same diffuse rays (${ERR_RES}x${ERR_RES} camera rays' bounces), 2 threads, raysift's wide kernel at W = 16 with 16,384-ray streams, Embree's rtcIntersect1."
+echo "Holes: rays that must hit a closed mesh and miss it, per million, by kind (bench/error.c): **vertex near**, exactly through a shared vertex of a UV sphere ($ERR_K x $(( ERR_K - 1 )) x 2 triangles; poles where $ERR_K triangles meet) or of a bipyramid (apexes where $ERR_K triangles meet), float origin 4 triangle sizes away with origin + direction = the vertex exactly; **vertex far**, at vertices from 1000 sizes (the direction rounded); **edge**, at edge points from 1000 sizes; **grazing**, exactly through vertices and edge points of the bipyramid at 0.5..3 degrees from the plane; **grid**, exactly through vertices and edges of a 32^3 integer-grid cube, oblique and axis-aligned. Each with the mesh at the origin and at 1e4, 1e5, 1e6 and 1e7 from it (grid up to 1e6), $ERR_RAYS rays per kind and distance. Wrong prim and t error: on the diffuse bounce rays of the named scene against the double-precision reference, clear interior hits only. Self-hits: bounce rays that hit their own source triangle again, with the renderer's offset and with the origin put back on the surface (no offset). Throughput: the offset bounce rays (${ERR_RES}x${ERR_RES} camera rays' bounces), 2 threads; raysift's wide kernel at the default width with 16,384-ray streams, Embree's plain rtcIntersect16 (its own default and robust scenes)."
 echo
-echo "| variant | holes/M at 0 | 1e4 | 1e5 | 1e6 | grid cube holes/M | wrong prim /M | t error p50 | p99 | max | Mrays/s |"
-echo "|---|---|---|---|---|---|---|---|---|---|---|"
-awk -F, 'NR > 1 { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f |\n", $1, $2, $3, $4, $5, $7, $8, $9, $10, $11, $12 }' "$OUT/error.csv"
+echo "| variant | vertex near holes/M | vertex far | edge | grazing | grid | all | wrong prim /M | self-hits/M offset | no offset | t error p50 | p99 | max | Mrays/s |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.2f |\n", $1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, $13, $14 }' "$OUT/error.csv"
+echo
+echo "Holes per million by distance from the origin (vertex near; every kind and distance in error_holes.csv):"
+echo
+awk -F, 'NR > 1 && $2 == "vertex near" { if (!($1 in seen)) { seen[$1] = 1; order[++n] = $1 } if (!($3 in so)) { so[$3] = 1; offs[++m] = $3 } v[$1, $3] = $6 }
+  END { printf "| variant |"; for (j = 1; j <= m; j++) printf " %s |", offs[j]; printf "\n|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "\n";
+    for (i = 1; i <= n; i++) { printf "| %s |", order[i]; for (j = 1; j <= m; j++) printf " %s |", v[order[i], offs[j]]; printf "\n" } }' "$OUT/error_holes.csv"
 echo
 [ -f "$OUT/speed_vs_error.png" ] && echo "![speed against error](speed_vs_error.png)" && echo
 echo "## 4. Work and cost"

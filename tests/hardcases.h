@@ -11,6 +11,11 @@
 /* Closed UV sphere (shared vertices, 2K(K-1) triangles) of the given radius and centre. */
 int hard_sphere(int k, const double center[3], double radius, scene_data *out);
 
+/* Closed bipyramid: a regular k-gon of the given radius in the xz-plane through the centre
+   and two apexes at +-radius on y, 2k triangles with shared vertices; each apex is a vertex
+   of k triangles (a fan where rounding has k chances to open a hole). */
+int hard_bipyramid(int k, const double center[3], double radius, scene_data *out);
+
 /* A closed cube [0, n]^3 whose faces are n x n grids of unit squares (2 triangles each):
    every vertex on the integer grid, then translated by offset (exact while |offset| + n
    fits in 24 bits of a float). */
@@ -25,6 +30,20 @@ typedef struct solid_desc {
     double a[3], b[3];    /* sphere: a = centre, b[0] = radius; box: a = lo, b = hi */
 } solid_desc;
 int solid_inside(const double q[3], const void *solid_desc_ptr);
+/* Inside a closed convex mesh (ctx: the scene_data; its triangles oriented by its
+   centroid): strictly on the inner side of every triangle's plane, by a margin of 1e-9 of
+   the mesh's size. */
+int solid_inside_convex(const double q[3], const void *scene_data_ptr);
+
+/* What rays hard_aim_rays_opt makes. */
+typedef struct hard_aim_opts {
+    double vertex_share;      /* share of rays through a vertex; the rest through edge points */
+    double min_deg, max_deg;  /* angle between the ray and the crossed triangle's plane */
+    double origin_sizes;      /* origin this many triangle sizes from the crossing point */
+    int exact;                /* 0: direction = point - float origin, rounded; 1: only rays
+                                 for which that difference is exact (origin + 1 * direction
+                                 is the point) */
+} hard_aim_opts;
 
 /* n rays that cross the closed mesh's surface at one of its vertices (every other ray) or
    at a point of one of its edges (the others, the point rounded to float), from outside,
@@ -33,6 +52,11 @@ int solid_inside(const double q[3], const void *solid_desc_ptr);
    hole. center is a point inside the mesh, used to orient the triangles' normals. */
 void hard_aim_rays(const scene_data *sd, const double center[3], solid_inside_fn inside,
                    const void *ctx, size_t n, uint64_t seed, ray_buffer *out);
+/* The same with chosen kinds of rays (hard_aim_rays: vertex share 0.5, 10..90 degrees,
+   1000 sizes, not exact). Fewer than n rays only if the mesh offers no such crossing. */
+void hard_aim_rays_opt(const scene_data *sd, const double center[3], solid_inside_fn inside,
+                       const void *ctx, const hard_aim_opts *opt, size_t n, uint64_t seed,
+                       ray_buffer *out);
 
 /* n rays that pass exactly (in exact arithmetic on their float inputs) through a vertex,
    a grid edge or a diagonal edge of an interior cell of hard_grid_cube(n_cells, offset),
