@@ -145,6 +145,9 @@ int main(int argc, char **argv)
     FILE *csv = fopen(argv[1], "w"), *bcsv = fopen(argv[2], "w");
     if (!csv || !bcsv) { perror(argv[1]); return 2; }
     int res = atoi(argv[3]), runs = atoi(argv[4]);
+    rs_options defaults;
+    rs_options_default(&defaults);
+    const unsigned native_width = defaults.width; /* 16 where built for AVX-512, else 8 */
     fprintf(bcsv, "scene,triangles,raysift_build_s,raysift_bytes_per_tri,embree_build_s,embree_bytes_per_tri\n");
     fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits,pack_share\n");
     printf("%-28s %-8s %-7s %-16s %3s %10s %16s %s\n", "scene", "rays", "query", "backend", "thr", "Mrays/s", "min..max", "check");
@@ -191,6 +194,10 @@ int main(int argc, char **argv)
                         if (threads == 1 && bd->two_threads_only) continue;
                         if (!backend_selected(bd->name)) continue;
                         if (bd->embree_call >= 0 && (!e || unfit < n)) continue;
+                        /* 16-lane kernels where the library was not built for 512-bit
+                           vectors are GCC's emulation (2-10x slower than W = 8 here),
+                           not a SIMD kernel: not timed (the report says so) */
+                        if (bd->embree_call < 0 && bd->width == 16 && native_width < 16) continue;
                         job j = { s, bd->embree_call >= 0 ? e : NULL, &rays, n, hits, any, bd->embree_call, threads, 0, { 0 } };
                         rs_options_default(&j.opt);
                         j.opt.threads = (unsigned)threads;
