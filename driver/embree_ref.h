@@ -51,8 +51,8 @@ void embree_ref_trace(const embree_ref *e, const rs_rays *rays, size_t n, rs_hit
    packet), call, copy the answer out: closest hit t = tfar, u, v, prim = primID, a miss the
    miss record; any hit (plain rtcOccluded, no filter) prim 0, t 0 on a hit. The rays are
    handed over as they are: each must be fit for Embree (embree_plain_first_unfit).
-   threads > 1: an OpenMP team of that many threads takes the same equal chunks of at most
-   65,536 rays that rs_trace_* uses, dynamically. pack_only: the same loop with the Embree
+   threads > 1: an OpenMP team of that many threads takes chunks of 1,024 rays
+   dynamically, as rs_trace_* does for its packet kernels. pack_only: the same loop with the Embree
    call left out, for the report's packing-cost self-check (hits are then meaningless). */
 void embree_plain_trace(const embree_ref *e, const rs_rays *rays, size_t n, rs_hit *hits, int any,
                         embree_call call, unsigned threads, int pack_only);
