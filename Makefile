@@ -14,21 +14,29 @@ endif
 
 # snprintf truncation into fixed buffers is intended (bounded messages and paths).
 WARN     := -Wall -Wextra -Werror -Wno-format-truncation
-BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC -fopenmp $(SAN)
+OPENMP  ?= -fopenmp
+BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC $(OPENMP) $(SAN)
 # Kernels: no FMA contraction, IEEE semantics (NaN and signed zero matter); see kernels/simd.h.
 # -Wno-psabi: 32/64-byte vectors passed between static functions on targets without AVX
 # only change an internal calling convention (the compiler splits them); nothing crosses the API.
-KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
-DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) -Iinclude -Idriver
-CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) -Iinclude -Idriver
+# The library exports the public API only: everything is hidden but what include/raysift.h
+# marks RS_API (tests/test_exports checks the shared library's dynamic symbols).
+# -MMD -MP: each object depends on the headers it includes and on the build files
+# (BUILD_FILES: a changed flag rebuilds), nothing else.
+DEPFLAGS := -MMD -MP
+BUILD_FILES := Makefile tests/fuzz/fuzz.mk
+KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) $(DEPFLAGS) -fvisibility=hidden -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
+DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver -Ioracle
+CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 
-LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_wide.c kernels/bvh_build.c kernels/bvh_wide.c
+LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_wide.c kernels/bvh/build.c kernels/bvh/wide.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
-# (trace_w16 ...) and once more per width with the counters (trace_w16s, see stats.h).
-KERNEL_W1  := kernels/trace_scalar.c
-KERNEL_SIMD := kernels/stream.c kernels/packet.c kernels/wide.c kernels/wide_packet.c
-CHECK_SIMD := kernels/filter_check.c
+# (rs_wide_closest_w16 ...) and once more per width with the counters (..._w16s, see
+# kernels/stats.h); the list of kernels and widths is RS_KERNEL_LIST in kernels/kernels.h.
+KERNEL_W1  := kernels/trace/scalar.c
+KERNEL_SIMD := kernels/trace/stream.c kernels/trace/packet.c kernels/trace/wide.c kernels/trace/wide_packet.c
+CHECK_SIMD := kernels/trace/filter_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
               $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \
@@ -43,20 +51,22 @@ TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TEST_SUP   := $(filter-out $(TEST_SRC),$(wildcard tests/*.c))
 TEST_SUP_OBJ := $(TEST_SUP:tests/%.c=$(BUILD)/tests/%.o)
+# the double-precision oracle and the hard cases: used by the tests and the bench
+ORACLE_SRC := $(wildcard oracle/*.c)
+ORACLE_OBJ := $(ORACLE_SRC:oracle/%.c=$(BUILD)/oracle/%.o)
 
 BENCH_SRC  := bench/timing.c bench/scene_pick.c
 BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency \
               $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling
 
-HEADERS    := $(wildcard include/*.h kernels/*.h driver/*.h tests/*.h bench/*.h)
-
-.PHONY: all deps test test-unit test-asan test-portable bench install clean help
+.PHONY: all deps check test test-unit test-asan test-portable bench install clean help
 .SECONDARY:
 EXTRA_TEST := $(BUILD)/tests/example_embed $(BUILD)/tests/header_cxx
 all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
 
 help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
+	@echo "make check      the fast inner loop: build, run the test suite with smaller workloads"
 	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
 	@echo "make fuzz       libFuzzer targets (glTF, ray files, kernels), FUZZ_SECONDS each (default 60)"
@@ -71,26 +81,29 @@ deps:
 # ran at half speed, 3.5 against 6.9 Mrays/s on conference diffuse rays, one thread).
 KFLAGS_W16 := -mprefer-vector-width=512
 define width_rules
-$(BUILD)/lib/%_w$(1).o: kernels/%.c $(HEADERS)
+$(BUILD)/lib/%_w$(1).o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $$(@D)
 	$$(CC) $$(KFLAGS) $$(KFLAGS_W$(1)) -DRS_W=$(1) -c $$< -o $$@
-$(BUILD)/lib/%_w$(1)s.o: kernels/%.c $(HEADERS)
+$(BUILD)/lib/%_w$(1)s.o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $$(@D)
 	$$(CC) $$(KFLAGS) $$(KFLAGS_W$(1)) -DRS_W=$(1) -DRS_STATS -c $$< -o $$@
 endef
 $(foreach w,1 $(WIDTHS),$(eval $(call width_rules,$(w))))
-$(BUILD)/lib/%.o: kernels/%.c $(HEADERS)
+$(BUILD)/lib/%.o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(KFLAGS) -c $< -o $@
-$(BUILD)/drv/%.o: driver/%.c $(HEADERS)
+$(BUILD)/drv/%.o: driver/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -c $< -o $@
-$(BUILD)/drv/%.o: driver/%.cpp $(HEADERS)
+$(BUILD)/drv/%.o: driver/%.cpp $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) -c $< -o $@
-$(BUILD)/tests/%.o: tests/%.c $(HEADERS)
+$(BUILD)/tests/%.o: tests/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -c $< -o $@
+$(BUILD)/oracle/%.o: oracle/%.c $(BUILD_FILES)
+	@mkdir -p $(@D)
+	$(CC) $(DFLAGS) -Ikernels -c $< -o $@
 
 $(BUILD)/libraysift.a: $(LIB_OBJ)
 	@rm -f $@
@@ -99,24 +112,24 @@ $(BUILD)/libraysift.so: $(LIB_OBJ)
 	$(CC) -shared -fopenmp $(SAN) -Wl,-soname,libraysift.so.0 -o $@ $^ -lm
 $(BUILD)/raysift: $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a
 	$(CC) -o $@ $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
-$(BUILD)/drv/main.o: driver/main.c $(HEADERS)
+$(BUILD)/drv/main.o: driver/main.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -c $< -o $@
-$(BUILD)/tests/test_%: tests/test_%.c $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
+$(BUILD)/tests/test_%: tests/test_%.c $(BUILD_FILES) $(TEST_SUP_OBJ) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
-	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
-$(BUILD)/bench/rsbench-%: bench/%.c $(BENCH_SRC) $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(HEADERS)
+$(BUILD)/bench/rsbench-%: bench/%.c $(BUILD_FILES) $(BENCH_SRC) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
-	$(CC) $(DFLAGS) -Itests -Ikernels -Ibench -o $@ $< $(BENCH_SRC) $(TEST_SUP_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+	$(CC) $(DFLAGS) -Ibench -o $@ $< $(BENCH_SRC) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
 # The embedding example (only the public header and the library) and a C++ build of the header.
-$(BUILD)/tests/example_embed: examples/embed.c include/raysift.h $(BUILD)/libraysift.a
+$(BUILD)/tests/example_embed: examples/embed.c $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
-	$(CC) -std=c11 $(WARN) $(BASEFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
-$(BUILD)/tests/header_cxx: tests/header_cxx.cpp include/raysift.h $(BUILD)/libraysift.a
+	$(CC) -std=c11 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
+$(BUILD)/tests/header_cxx: tests/header_cxx.cpp $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
-	$(CXX) -std=c++11 $(WARN) -pedantic $(BASEFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
+	$(CXX) -std=c++11 $(WARN) -pedantic $(BASEFLAGS) $(DEPFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
 
 # The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
 # subset under AddressSanitizer + UndefinedBehaviorSanitizer.
@@ -140,6 +153,12 @@ test-portable:
 
 test-unit: all
 	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
+	$(BUILD)/tests/example_embed
+
+# The fast inner loop: no package check, no sanitizers, fuzzers or bench; the test suite
+# with its smaller workloads (RAYSIFT_FAST, as under the sanitizers).
+check: all
+	RAYSIFT_FAST=1 RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
 	$(BUILD)/tests/example_embed
 
 test-asan:
@@ -167,3 +186,6 @@ install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
 
 clean:
 	rm -rf build build-asan build-portable build-fuzz
+
+# the headers each object and program was built from (-MMD -MP)
+-include $(shell find $(BUILD) $(FUZZ_DIR) -name '*.d' 2>/dev/null)

@@ -37,7 +37,7 @@ int main(int argc, char **argv)
         scene_data sd;
         char used[512];
         if (bench_load_scene(argv[a], &sd, used, sizeof used) != 0) continue;
-        rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+        rs_mesh m = scene_data_mesh(&sd);
         rs_scene *s = NULL;
         if (rs_scene_create(&m, NULL, &s) != RS_OK || !sd.has_camera) { fprintf(stderr, "rsbench: %s: no scene/camera\n", used); continue; }
         for (size_t c = 0; c < sizeof cfgs / sizeof *cfgs; c++) {

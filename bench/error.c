@@ -66,7 +66,7 @@ typedef struct tracer {
 
 static int tracer_make(tracer *t, const scene_data *sd)
 {
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     char err[256];
     t->s = NULL;
     t->e[0] = t->e[1] = NULL;
@@ -242,7 +242,7 @@ int main(int argc, char **argv)
     raygen_diffuse(t.s, &sd, &cam, 2, &dr, &src);
     raygen_diffuse(t.s, &sd, &cam, 2, &dr0, NULL);
     unoffset(&sd, src, &dr0);
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     exact_ref *ref = exact_ref_create(&m);
     size_t n = dr.count;
     exact_result *er = malloc((n ? n : 1) * sizeof *er);

@@ -39,7 +39,7 @@ static void run(void *p)
 static int setup(const char *name, scene_data *sd, rs_scene **s, embree_ref **e, ray_buffer *dr, int res, char *used)
 {
     if (bench_load_scene(name, sd, used, 512) != 0) return -1;
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     char err[256];
     if (rs_scene_create(&m, NULL, s) != RS_OK) return -1;
     *e = embree_ref_create(&m, 0, 0, 2, err, sizeof err);
@@ -76,7 +76,7 @@ int main(int argc, char **argv)
         if (setup(spec, &sd, &s, &e, &dr, res, used) != 0) continue;
         rs_rays rr = ray_buffer_view(&dr);
         rs_hit *h = malloc((dr.count ? dr.count : 1) * sizeof *h);
-        job j = { s, NULL, EMBREE_1, &rr, dr.count, 65536, h, 2 };
+        job j = { s, NULL, EMBREE_1, &rr, dr.count, RS_STREAM_SIZE_DEFAULT, h, 2 };
         timing tr = time_runs(run, &j, runs);
         double best = 1e30;
         embree_call bc = EMBREE_1;

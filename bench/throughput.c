@@ -155,7 +155,7 @@ int main(int argc, char **argv)
         scene_data sd;
         char used[512];
         if (bench_load_scene(argv[a], &sd, used, sizeof used) != 0) continue;
-        rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+        rs_mesh m = scene_data_mesh(&sd);
         rs_scene *s = NULL;
         if (rs_scene_create(&m, NULL, &s) != RS_OK) continue;
         char err[256];
@@ -203,7 +203,7 @@ int main(int argc, char **argv)
                         j.opt.threads = (unsigned)threads;
                         j.opt.kernel = bd->kernel;
                         j.opt.width = bd->width;
-                        j.opt.stream_size = 65536;
+                        j.opt.stream_size = RS_STREAM_SIZE_DEFAULT;
                         j.opt.single_below = bd->single_below;
                         /* RSBENCH_SINGLE_BELOW=N: the wide kernels' default threshold
                            replaced (for measuring it) */

@@ -1,15 +1,9 @@
 /* Warm-up plus median of N runs (see timing.h). */
+#include "../kernels/clock.h"
 #include "timing.h"
 
 #include <stdlib.h>
 #include <time.h>
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static int cmp(const void *a, const void *b)
 {
@@ -24,9 +18,9 @@ timing time_runs(void (*fn)(void *), void *ctx, int runs)
     double *s = malloc((size_t)runs * sizeof *s);
     fn(ctx);
     for (int i = 0; i < runs; i++) {
-        double t0 = now();
+        double t0 = rs_clock_seconds();
         fn(ctx);
-        s[i] = now() - t0;
+        s[i] = rs_clock_seconds() - t0;
     }
     qsort(s, (size_t)runs, sizeof *s, cmp);
     t.min = s[0];

@@ -87,10 +87,26 @@ void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3])
     if (*p) cli_fail(cmd, "%s expects three numbers \"x,y,z\", got '%s'", opt, s);
 }
 
-rs_mesh cli_mesh(const scene_data *sd)
+static const cli_kernel cli_kernels[] = {
+    { "wide", RS_KERNEL_WIDE, 0 },
+    { "stream", RS_KERNEL_STREAM, 0 },
+    { "packet", RS_KERNEL_PACKET, 0 },
+    { "wide-packet", RS_KERNEL_WIDE_PACKET, 0 },
+    { "scalar", RS_KERNEL_SCALAR, 0 },
+    { "embree", -1, 0 },
+    { "embree-plain", -1, 1 },
+};
+
+const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok)
 {
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
-    return m;
+    const size_t n = sizeof cli_kernels / sizeof *cli_kernels;
+    char names[256] = "";
+    for (size_t i = 0; i < n; i++) {
+        if (cli_kernels[i].embree_plain && !plain_ok) continue;
+        if (strcmp(s, cli_kernels[i].name) == 0) return &cli_kernels[i];
+        snprintf(names + strlen(names), sizeof names - strlen(names), "%s%s", names[0] ? "|" : "", cli_kernels[i].name);
+    }
+    cli_fail(cmd, "--kernel expects one of %s, got '%s'", names, s);
 }
 
 rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
@@ -101,7 +117,7 @@ rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsig
     rs_build_options bo;
     rs_build_options_default(&bo);
     bo.threads = threads ? threads : 2;
-    rs_mesh m = cli_mesh(sd);
+    rs_mesh m = scene_data_mesh(sd);
     rs_scene *s = NULL;
     rs_status st = rs_scene_create(&m, &bo, &s);
     if (st != RS_OK) cli_fail(cmd, "%s: cannot build the scene: %s", arg, rs_status_string(st));
@@ -113,9 +129,3 @@ rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsig
     return s;
 }
 
-double cli_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}

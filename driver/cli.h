@@ -25,15 +25,22 @@ void cli_res(const char *cmd, const char *s, int *w, int *h);
 /* "x y z" or "x,y,z" into v. */
 void cli_vec3(const char *cmd, const char *opt, const char *s, float v[3]);
 
+/* Every --kernel name of every command, in one table (cli.c): a library kernel, or one of
+   Embree's two paths (embree: validated, for checking; embree-plain: the bench's timed
+   yardstick, trace only). */
+typedef struct cli_kernel {
+    const char *name;
+    int lib;          /* rs_kernel, or -1 for Embree */
+    int embree_plain; /* 1: Embree called plainly */
+} cli_kernel;
+/* The entry named s, or a failure listing the names (embree-plain only if plain_ok). */
+const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok);
+
 /* Loads a scene argument and builds the library scene; fails with exit 2 on any error.
    warn_drops prints how many triangles were dropped. */
 rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
                          int quiet);
-/* The library's view of a scene_data mesh. */
-rs_mesh cli_mesh(const scene_data *sd);
 
-/* Monotonic wall-clock seconds. */
-double cli_now(void);
 
 int cmd_trace(int argc, char **argv);
 int cmd_info(int argc, char **argv);

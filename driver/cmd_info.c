@@ -37,7 +37,7 @@ int cmd_info(int argc, char **argv)
     rs_build_options_default(&bo);
     bo.threads = threads;
     bo.max_leaf_size = leaf;
-    rs_mesh m = cli_mesh(&sd);
+    rs_mesh m = scene_data_mesh(&sd);
     rs_scene *s = NULL;
     rs_status st = rs_scene_create(&m, &bo, &s);
     if (st != RS_OK) cli_fail("info", "%s: cannot build the scene: %s", scene, rs_status_string(st));

@@ -12,7 +12,6 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "stream", "packet", "embree", "wide", "wide-packet", NULL };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 
@@ -84,6 +83,7 @@ int cmd_render(int argc, char **argv)
     c.spp = 16;
     c.tile = 64;
     c.kernel = RK_WIDE;
+    const char *kernel_name = "wide";
     c.width = 16;
     c.threads = 2;
     c.seed = 1;
@@ -101,7 +101,12 @@ int cmd_render(int argc, char **argv)
             c.tile = (int)cli_uint("render", a, v, 32, 64);
             if (c.tile != 32 && c.tile != 64) cli_fail("render", "--tile expects 32 or 64, got '%s'", v);
         }
-        else if (!strcmp(a, "--kernel")) c.kernel = (render_kernel)cli_choice("render", a, cli_value("render", argc, argv, &i), kernels);
+        else if (!strcmp(a, "--kernel")) {
+            const cli_kernel *k = cli_kernel_parse("render", cli_value("render", argc, argv, &i), 0);
+            c.kernel = k->lib < 0 ? RK_EMBREE : k->lib == RS_KERNEL_SCALAR ? RK_SCALAR : k->lib == RS_KERNEL_STREAM ? RK_STREAM
+                     : k->lib == RS_KERNEL_PACKET ? RK_PACKET : k->lib == RS_KERNEL_WIDE ? RK_WIDE : RK_WIDE_PACKET;
+            kernel_name = k->name;
+        }
         else if (!strcmp(a, "--single-below")) {
             const char *v = cli_value("render", argc, argv, &i);
             c.single_below = !strcmp(v, "always") ? SIZE_MAX : (size_t)cli_uint("render", a, v, 1, 16777216);
@@ -151,12 +156,12 @@ int cmd_render(int argc, char **argv)
     embree_ref *e = NULL;
     char err[1024];
     if (c.kernel == RK_EMBREE) {
-        rs_mesh m = cli_mesh(&sd);
+        rs_mesh m = scene_data_mesh(&sd);
         e = embree_ref_create(&m, 0, 0, c.threads, err, sizeof err);
         if (!e) cli_fail("render", "%s: %s", scene, err);
     }
     if (!quiet) fprintf(stderr, "raysift render: %dx%d, %d spp, %dx%d tiles, %s W=%u, %u threads\n", c.w, c.h, c.spp,
-                        c.tile, c.tile, kernels[c.kernel], c.width, c.threads);
+                        c.tile, c.tile, kernel_name, c.width, c.threads);
     render_result r;
     if (render(s, e, &sd, &c, &r, err, sizeof err) != 0) cli_fail("render", "%s", err);
     write_or_fail(out, c.w, c.h, r.rgb);

@@ -1,5 +1,6 @@
 /* raysift trace: rays file in, hits file out, through any kernel. */
 #include "cli.h"
+#include "../kernels/clock.h"
 #include "embree_ref.h"
 #include "rayfile.h"
 #include "stats_print.h"
@@ -10,8 +11,6 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *const kernels[] = { "scalar", "embree", "stream", "packet", "wide", "wide-packet", "embree-plain", NULL };
-enum { K_EMBREE = 1, K_EMBREE_PLAIN = 6 };
 static const char *const isects[] = { "watertight", "mt", NULL };
 static const char *const bounds[] = { "robust", "fast", NULL };
 static const char *const emodes[] = { "default", "robust", NULL };
@@ -38,7 +37,7 @@ static void usage(void)
            "                     any-hit reports prim 0, t 0)\n"
            "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
            "                     the library was built for AVX-512, else 8)\n"
-           "  --stream-size N    rays per stream, 1..16777216 (default 65536)\n"
+           "  --stream-size N    rays per stream, 1..16777216 (default %d)\n"
            "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
            "                     (1: never; default %d) | always (single rays from the root)\n"
            "  --stats            print SIMD efficiency and work per ray (stdout)\n"
@@ -54,7 +53,7 @@ static void usage(void)
            "  --quiet            no summary line on stderr\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n",
-           d.width, RS_SINGLE_BELOW_DEFAULT);
+           d.width, RS_STREAM_SIZE_DEFAULT, RS_SINGLE_BELOW_DEFAULT);
 }
 
 static void check_writable(const char *path)
@@ -68,18 +67,19 @@ static void check_writable(const char *path)
 int cmd_trace(int argc, char **argv)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
-    int kernel = 4, isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
+    const cli_kernel *kern = cli_kernel_parse("trace", "wide", 1);
+    int isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
     rs_options defaults;
     rs_options_default(&defaults);
     unsigned threads = 2, width = defaults.width, repeat = 1;
-    size_t stream_size = 65536, single_below = 0;
+    size_t stream_size = RS_STREAM_SIZE_DEFAULT, single_below = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else if (!strcmp(a, "--scene")) scene = cli_value("trace", argc, argv, &i);
         else if (!strcmp(a, "--rays")) in = cli_value("trace", argc, argv, &i);
         else if (!strcmp(a, "--out")) out = cli_value("trace", argc, argv, &i);
-        else if (!strcmp(a, "--kernel")) kernel = cli_choice("trace", a, cli_value("trace", argc, argv, &i), kernels);
+        else if (!strcmp(a, "--kernel")) kern = cli_kernel_parse("trace", cli_value("trace", argc, argv, &i), 1);
         else if (!strcmp(a, "--isect")) isect = cli_choice("trace", a, cli_value("trace", argc, argv, &i), isects);
         else if (!strcmp(a, "--bounds")) bnd = cli_choice("trace", a, cli_value("trace", argc, argv, &i), bounds);
         else if (!strcmp(a, "--embree-mode")) emode = cli_choice("trace", a, cli_value("trace", argc, argv, &i), emodes);
@@ -106,8 +106,8 @@ int cmd_trace(int argc, char **argv)
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
     }
     if (!scene || !in || !out) cli_fail("trace", "--scene, --rays and --out are required (see 'raysift trace --help')");
-    const int is_embree = kernel == K_EMBREE || kernel == K_EMBREE_PLAIN;
-    if (stats && is_embree) cli_fail("trace", "--stats is not available for --kernel %s", kernels[kernel]);
+    const int is_embree = kern->lib < 0;
+    if (stats && is_embree) cli_fail("trace", "--stats is not available for --kernel %s", kern->name);
     check_writable(out);
 
     char err[1024];
@@ -116,7 +116,7 @@ int cmd_trace(int argc, char **argv)
     scene_data sd;
     rs_scene *s = NULL;
     embree_ref *e = NULL;
-    if (kernel == K_EMBREE_PLAIN) {
+    if (kern->embree_plain) {
         rs_rays v = ray_buffer_view(&rb);
         size_t bad = embree_plain_first_unfit(&v, rb.count);
         if (bad < rb.count)
@@ -124,8 +124,8 @@ int cmd_trace(int argc, char **argv)
     }
     if (is_embree) {
         if (scene_load(scene, &sd, quiet, err, sizeof err) != 0) cli_fail("trace", "%s", err);
-        rs_mesh m = cli_mesh(&sd);
-        e = embree_ref_create(&m, emode == 1, any && kernel == K_EMBREE, threads, err, sizeof err);
+        rs_mesh m = scene_data_mesh(&sd);
+        e = embree_ref_create(&m, emode == 1, any && !kern->embree_plain, threads, err, sizeof err);
         if (!e) cli_fail("trace", "%s: %s", scene, err);
     } else {
         s = cli_load_scene("trace", scene, &sd, threads, quiet);
@@ -140,16 +140,15 @@ int cmd_trace(int argc, char **argv)
     for (unsigned rep = 0; rep < repeat; rep++) {
         /* counters: one run's worth */
         memset(&st, 0, sizeof st);
-        double t0 = cli_now();
-        if (e && kernel == K_EMBREE_PLAIN) {
+        double t0 = rs_clock_seconds();
+        if (e && kern->embree_plain) {
             embree_plain_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads, 0);
         } else if (e) {
             embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
         } else {
             rs_options opt;
             rs_options_default(&opt);
-            opt.kernel = kernel == 0 ? RS_KERNEL_SCALAR : kernel == 2 ? RS_KERNEL_STREAM
-                       : kernel == 3 ? RS_KERNEL_PACKET : kernel == 4 ? RS_KERNEL_WIDE : RS_KERNEL_WIDE_PACKET;
+            opt.kernel = (rs_kernel)kern->lib;
             opt.width = width;
             opt.single_below = single_below;
             opt.stream_size = stream_size;
@@ -161,7 +160,7 @@ int cmd_trace(int argc, char **argv)
                                : rs_trace_closest(s, &rays, rb.count, hits, &opt);
             if (rc != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(rc));
         }
-        times[rep] = cli_now() - t0;
+        times[rep] = rs_clock_seconds() - t0;
     }
     for (unsigned a = 1; a < repeat; a++) /* insertion sort: median */
         for (unsigned b = a; b > 0 && times[b - 1] > times[b]; b--) {
@@ -174,10 +173,10 @@ int cmd_trace(int argc, char **argv)
         size_t nh = 0;
         for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
         char wdesc[32] = "";
-        if (kernel >= 2 && !is_embree) snprintf(wdesc, sizeof wdesc, " W=%u", width);
+        if (!is_embree && kern->lib != RS_KERNEL_SCALAR) snprintf(wdesc, sizeof wdesc, " W=%u", width);
         else if (is_embree) snprintf(wdesc, sizeof wdesc, " %s", embree_call_name((embree_call)ecall));
         fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s%s, %u threads)\n",
-                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kernels[kernel], wdesc,
+                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kern->name, wdesc,
                 any ? " any-hit" : "", threads);
     }
     if (stats) stats_print(stdout, &st);

@@ -5,6 +5,7 @@
  * by the same power of two as raysift's kernels (exact), so Embree never sees a huge or
  * tiny direction. Flush-to-zero and denormals-are-zero are set on every calling thread
  * and restored afterwards. */
+#include "../kernels/clock.h"
 #include "embree_ref.h"
 #include "embree_ref_priv.h"
 
@@ -42,13 +43,6 @@ const char *embree_ref_version(void)
     if (d) rtcReleaseDevice(d);
     snprintf(buf, sizeof buf, "Embree %ld.%ld.%ld", v / 10000, (v / 100) % 100, v % 100);
     return buf;
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static int coord_ok(float x) { return isfinite(x) && fabsf(x) <= RS_MAX_COORD; }
@@ -110,9 +104,9 @@ embree_ref *embree_ref_create(const rs_mesh *mesh, int robust, int record_any, u
     rtcCommitGeometry(g);
     rtcAttachGeometry(e->scene, g);
     rtcReleaseGeometry(g);
-    double t0 = now_seconds();
+    double t0 = rs_clock_seconds();
     rtcCommitScene(e->scene);
-    e->build_seconds = now_seconds() - t0;
+    e->build_seconds = rs_clock_seconds() - t0;
     if (rtcGetDeviceError(e->device) != RTC_ERROR_NONE) {
         snprintf(err, errlen, "Embree failed to build the scene");
         embree_ref_destroy(e);

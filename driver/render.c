@@ -2,6 +2,7 @@
  * (2x2 pixels at W = 4, 4x2 at W = 8, 4x4 at W = 16, sample-major), traced as one stream;
  * shading stage 1 spawns the bounces (shade.c); the bounces are traced as one stream; stage
  * 2 computes radiance; pixels sum their samples in sample order. */
+#include "../kernels/clock.h"
 #include "render.h"
 #include "raygen.h"
 #include "sampling.h"
@@ -14,13 +15,6 @@
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Per-thread buffers, sized for one tile. */
 typedef struct tile_ws {
@@ -153,7 +147,7 @@ static void render_tile(const rs_scene *s, const embree_ref *e, const render_cfg
 
 static void progress(const render_cfg *c, size_t done, size_t total, uint64_t rays, double t0, int final)
 {
-    double dt = now() - t0;
+    double dt = rs_clock_seconds() - t0;
     double rate = dt > 0 ? (double)rays / dt : 0;
     double eta = done ? dt * (double)(total - done) / (double)done : 0;
     if (c->progress == 2) {
@@ -202,7 +196,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
     int ntx = (c->w + c->tile - 1) / c->tile, nty = (c->h + c->tile - 1) / c->tile;
     size_t total = (size_t)ntx * (size_t)nty, done = 0;
     int failed = 0;
-    double t0 = now();
+    double t0 = rs_clock_seconds();
     size_t tpix = (size_t)c->tile * (size_t)c->tile;
 #pragma omp parallel num_threads(c->threads)
     {
@@ -235,7 +229,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
         }
         ws_free(&w);
     }
-    out->seconds = now() - t0;
+    out->seconds = rs_clock_seconds() - t0;
     if (failed) {
         render_result_free(out);
         snprintf(err, errlen, "out of memory for the tile buffers (tile %d, spp %d)", c->tile, c->spp);

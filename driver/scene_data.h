@@ -7,6 +7,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "raysift.h"
+
 typedef struct camera {
     float eye[3], at[3], up[3];
     float fovy_deg; /* vertical field of view */
@@ -30,6 +32,13 @@ typedef struct scene_data {
 
 /* Frees every array and zeroes the struct. */
 void scene_data_free(scene_data *s);
+
+/* The library's view of the scene's triangles (no copy: valid while s is). */
+static inline rs_mesh scene_data_mesh(const scene_data *s)
+{
+    rs_mesh m = { s->positions, s->vertex_count, s->indices, s->triangle_count };
+    return m;
+}
 
 /* Appends room for nv vertices and nt triangles (amortised growth). Returns the first new
    vertex index, or -1 when out of memory. */

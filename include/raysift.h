@@ -28,6 +28,14 @@ extern "C" {
 
 #define RAYSIFT_VERSION "0.1.0"
 
+/* Marks the library's exported functions: the library is built with hidden visibility,
+   so its shared object exports these and nothing else. */
+#if defined(__GNUC__) || defined(__clang__)
+#define RS_API __attribute__((visibility("default")))
+#else
+#define RS_API
+#endif
+
 /* prim value of a miss. */
 #define RS_INVALID 0xFFFFFFFFu
 
@@ -40,7 +48,7 @@ typedef enum rs_status {
 } rs_status;
 
 /* Returns a static, human-readable description of a status code (never NULL). */
-const char *rs_status_string(rs_status status);
+RS_API const char *rs_status_string(rs_status status);
 
 /* A triangle mesh as the caller holds it: positions xyz packed, 3 indices per triangle.
    Triangles whose indices are out of range or whose vertices are NaN, Inf or larger in
@@ -67,7 +75,7 @@ typedef struct rs_build_options {
 } rs_build_options;
 
 /* Fills *opt with the defaults. */
-void rs_build_options_default(rs_build_options *opt);
+RS_API void rs_build_options_default(rs_build_options *opt);
 
 /* Opaque scene: the triangles and their BVH. Immutable once built; safe to trace from
    any number of threads at once. */
@@ -76,10 +84,10 @@ typedef struct rs_scene rs_scene;
 /* Builds a scene. Copies what it needs from mesh (the caller's arrays may be freed after).
    On success writes *out and returns RS_OK; on failure writes *out = NULL and returns the
    reason. A mesh with zero triangles is valid (every ray misses). */
-rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_scene **out);
+RS_API rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_scene **out);
 
 /* Frees a scene; NULL is ignored. */
-void rs_scene_destroy(rs_scene *scene);
+RS_API void rs_scene_destroy(rs_scene *scene);
 
 /* What a scene holds and what it cost to build. */
 typedef struct rs_scene_info {
@@ -97,7 +105,7 @@ typedef struct rs_scene_info {
 } rs_scene_info;
 
 /* Fills *info (all zero for a NULL scene). */
-void rs_scene_get_info(const rs_scene *scene, rs_scene_info *info);
+RS_API void rs_scene_get_info(const rs_scene *scene, rs_scene_info *info);
 
 /* A stream of n rays, structure of arrays. Ray i is org + t*dir for tnear < t <= tfar.
    Every pointer must address n floats. */
@@ -155,7 +163,8 @@ typedef struct rs_options {
     rs_kernel kernel;     /* default RS_KERNEL_WIDE (the fastest, docs/performance.md) */
     unsigned width;       /* SIMD width of the stream/wide/packet kernels: 4, 8 or 16 (default
                              16 when the library was built for AVX-512, else 8) */
-    size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 = default 65536;
+    size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 = default
+                             RS_STREAM_SIZE_DEFAULT;
                              a call's n rays go in streams of equal size (to one ray), as few
                              as this allows, their number a multiple of threads */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
@@ -166,22 +175,25 @@ typedef struct rs_options {
 
 /* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
 #define RS_SINGLE_BELOW_DEFAULT 1
+/* Default of rs_options.stream_size (65,536 rays: the paper's 64x64-pixel tiles at 16 spp;
+   docs/performance.md). */
+#define RS_STREAM_SIZE_DEFAULT 65536
 
 /* Fills *opt with the defaults. */
-void rs_options_default(rs_options *opt);
+RS_API void rs_options_default(rs_options *opt);
 
 /* Closest hit for each of n rays (n may be 0 or any size): writes hits[0..n-1].
    A hit record gives the nearest t among tnear < t <= tfar; ties between triangles at the
    same t return one of them. Invalid rays and misses write the miss record. Thread-safe.
    Returns RS_ERR_ARGUMENT (writing nothing) if scene, rays, a ray array or hits is NULL,
    or if the options name an unknown kernel, test or width. */
-rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
+RS_API rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
                            const rs_options *opt);
 
 /* Any hit for each of n rays: like rs_trace_closest, but stops at the first triangle found
    with tnear < t <= tfar, so prim is some hit triangle (not necessarily the nearest) and
    t, u, v are that triangle's. Hit/miss always agrees with rs_trace_closest. */
-rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
+RS_API rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt);
 
 #ifdef __cplusplus

@@ -3,7 +3,7 @@
  * when the caller wants statistics). */
 #include <string.h>
 
-#include "scene.h"
+#include "kernels.h"
 
 void rs_options_default(rs_options *opt)
 {
@@ -16,30 +16,42 @@ void rs_options_default(rs_options *opt)
 #else
     opt->width = 8;
 #endif
-    opt->stream_size = 65536;
+    opt->stream_size = RS_STREAM_SIZE_DEFAULT;
     opt->threads = 1;
     opt->stats = NULL;
     opt->single_below = 0;
 }
 
-/* [closest/any][plain/stats] for one kernel and width */
+/* One kernel at one width: [closest/any][plain/stats], from the list in kernels.h. */
 typedef struct kernel_set {
+    const char *kind;
+    unsigned width;
     rs_kernel_fn fn[2][2];
 } kernel_set;
 
-#define SET(kind, W) { { { rs_##kind##_closest_w##W, rs_##kind##_closest_w##W##s }, \
-                         { rs_##kind##_any_w##W, rs_##kind##_any_w##W##s } } }
-static const kernel_set scalar_set = SET(scalar, 1);
-static const kernel_set stream_sets[3] = { SET(stream, 4), SET(stream, 8), SET(stream, 16) };
-static const kernel_set packet_sets[3] = { SET(packet, 4), SET(packet, 8), SET(packet, 16) };
-static const kernel_set wide_sets[3] = { SET(wide, 4), SET(wide, 8), SET(wide, 16) };
-static const kernel_set wide_packet_sets[3] = { SET(wide_packet, 4), SET(wide_packet, 8), SET(wide_packet, 16) };
+#define RS_KERNEL_SET_(kind, W)                                                                   \
+    { #kind, W, { { RS_KERNEL_SYM(kind, W, closest, ), RS_KERNEL_SYM(kind, W, closest, s) },     \
+                  { RS_KERNEL_SYM(kind, W, any, ), RS_KERNEL_SYM(kind, W, any, s) } } },
+static const kernel_set kernel_sets[] = { RS_KERNEL_LIST(RS_KERNEL_SET_) };
 
+/* The set of kind at width w (the scalar kernel at any width), or NULL. */
+static const kernel_set *find_set(const char *kind, unsigned w)
+{
+    for (size_t i = 0; i < sizeof kernel_sets / sizeof *kernel_sets; i++)
+        if (strcmp(kernel_sets[i].kind, kind) == 0 && (kernel_sets[i].width == w || kernel_sets[i].width == 1))
+            return &kernel_sets[i];
+    return NULL;
+}
+
+/* Adds a thread's counters to the caller's, atomically (no lock, no shared symbol). */
 static void add_stats(rs_stats *to, const rs_stats *from)
 {
     uint64_t *a = (uint64_t *)to;
     const uint64_t *b = (const uint64_t *)from;
-    for (size_t i = 0; i < sizeof(rs_stats) / sizeof(uint64_t); i++) a[i] += b[i];
+    for (size_t i = 0; i < sizeof(rs_stats) / sizeof(uint64_t); i++) {
+#pragma omp atomic
+        a[i] += b[i];
+    }
 }
 
 static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
@@ -55,21 +67,22 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     if ((o.isect != RS_ISECT_WATERTIGHT && o.isect != RS_ISECT_MOLLER_TRUMBORE) ||
         (o.width != 4 && o.width != 8 && o.width != 16))
         return RS_ERR_ARGUMENT;
-    int wi = o.width == 4 ? 0 : o.width == 8 ? 1 : 2;
-    const kernel_set *ks;
+    const char *kind;
     switch (o.kernel) {
-    case RS_KERNEL_SCALAR: ks = &scalar_set; break;
-    case RS_KERNEL_STREAM: ks = &stream_sets[wi]; break;
-    case RS_KERNEL_PACKET: ks = &packet_sets[wi]; break;
-    case RS_KERNEL_WIDE: ks = &wide_sets[wi]; break;
-    case RS_KERNEL_WIDE_PACKET: ks = &wide_packet_sets[wi]; break;
+    case RS_KERNEL_SCALAR: kind = "scalar"; break;
+    case RS_KERNEL_STREAM: kind = "stream"; break;
+    case RS_KERNEL_PACKET: kind = "packet"; break;
+    case RS_KERNEL_WIDE: kind = "wide"; break;
+    case RS_KERNEL_WIDE_PACKET: kind = "wide_packet"; break;
     default: return RS_ERR_ARGUMENT;
     }
+    const kernel_set *ks = find_set(kind, o.width);
+    if (!ks) return RS_ERR_ARGUMENT;
     /* the n rays in streams of equal size (the last up to one ray per stream shorter), as
        few as stream_size allows, their number rounded up to a multiple of the threads,
        which take whole streams: full streams and a short last one left a thread idle at
        the end (docs/performance.md). Only ties between triangles can depend on it. */
-    const size_t max_stream = o.stream_size ? o.stream_size : 65536;
+    const size_t max_stream = o.stream_size ? o.stream_size : RS_STREAM_SIZE_DEFAULT;
     const size_t nthreads = o.threads > 1 ? o.threads : 1;
     size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
     nstreams = (nstreams + nthreads - 1) / nthreads * nthreads;
@@ -79,7 +92,7 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     if ((o.kernel == RS_KERNEL_WIDE || o.kernel == RS_KERNEL_WIDE_PACKET) && s->nodes) {
         cfg.wide = rs_scene_wide(s, o.width);
         /* no memory for the wide tree: the binary kernels give the same answers */
-        if (!cfg.wide) ks = o.kernel == RS_KERNEL_WIDE ? &stream_sets[wi] : &packet_sets[wi];
+        if (!cfg.wide) ks = find_set(o.kernel == RS_KERNEL_WIDE ? "stream" : "packet", o.width);
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
     /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet
@@ -96,10 +109,7 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
                 size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
                 fn(s, rays, b, e, hits, &cfg, o.stats ? &local : NULL);
             }
-            if (o.stats) {
-#pragma omp critical(rs_stats_add)
-                add_stats(o.stats, &local);
-            }
+            if (o.stats) add_stats(o.stats, &local);
         }
     } else {
         fn(s, rays, 0, n, hits, &cfg, o.stats);

@@ -39,62 +39,94 @@ static inline void box_slab(vfloat tn, vfloat tf, vfloat *tmin, vfloat *tmax)
     *tmax = vmin(tf, *tmax);
 }
 
-/* The slab distances on near planes (lx, ly, lz) and far planes (hx, hy, hz) already
-   chosen by the sign of the inverse direction: entry *tmin and exit *tmax of the segment
-   [tnear, tfar] clipped to the box (it meets the box where *tmin <= *tmax). Robust mode
-   enlarges the exit by Ize's factor. nonneg: the caller knows every lane's tnear >= 0;
-   then an exit below zero misses whatever its factor (the entry is >= tnear >= 0), so
-   the factor for a negative exit is never needed and RS_FAR_UP alone gives the same
-   hit and the same entry. Written once for both arrangements: W rays against one box and
-   one ray against W boxes. */
-static inline void box_slabs(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
-                             vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
-                             vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
-                             int robust, int nonneg, vfloat *tentry, vfloat *texit)
+/* What the slab test reads of a ray, or of W rays (one per lane), or of one ray in every
+   lane: origin, inverse direction, origin * inverse direction (fast mode), segment. */
+typedef struct box_ray {
+    vfloat ox, oy, oz;    /* origin (robust mode) */
+    vfloat ix, iy, iz;    /* 1 / direction */
+    vfloat oix, oiy, oiz; /* origin * (1 / direction) (fast mode) */
+    vfloat tnear, tfar;
+} box_ray;
+
+/* A box's planes as the slab test reads them: each axis's near (l) and far (h) plane,
+   already chosen by the sign of the inverse direction. */
+typedef struct box_sides {
+    vfloat lx, hx, ly, hy, lz, hz;
+} box_sides;
+
+/* A box as stored: lower planes x0, y0, z0 and upper planes x1, y1, z1. */
+typedef struct box_bounds {
+    vfloat x0, y0, z0, x1, y1, z1;
+} box_bounds;
+
+/* How a box test runs. robust: Ize's conservative test (else the fast one). nonneg: the
+   caller knows every lane's tnear >= 0; then an exit below zero misses whatever its
+   factor (the entry is >= tnear >= 0), so the factor for a negative exit is never needed
+   and RS_FAR_UP alone gives the same hit and the same entry. Callers pass constants where
+   they can (RS_FOLD_FLAG), so that each variant is compiled without the tests. */
+typedef struct box_mode {
+    int robust, nonneg;
+} box_mode;
+
+/* Evaluates call twice, once with the enumerator B_ the constant 1 (where cond holds) and
+   once with B_ = 0, so that an inline function called with B_ as a flag is compiled with
+   the flag folded in each branch. */
+#define RS_FOLD_FLAG(cond, call)                                                                  \
+    do {                                                                                          \
+        if (cond) {                                                                               \
+            enum { B_ = 1 };                                                                      \
+            call;                                                                                 \
+        } else {                                                                                  \
+            enum { B_ = 0 };                                                                      \
+            call;                                                                                 \
+        }                                                                                         \
+    } while (0)
+
+/* The box_ray of the prepared rays r with the segment's end tfar. */
+static inline box_ray box_ray_of(const vray *r, vfloat tfar)
 {
-    vfloat tmin = tnear, tmax = tfar;
-    if (robust) {
-        box_slab((lx - ox) * ix, (hx - ox) * ix, &tmin, &tmax);
-        box_slab((ly - oy) * iy, (hy - oy) * iy, &tmin, &tmax);
-        box_slab((lz - oz) * iz, (hz - oz) * iz, &tmin, &tmax);
+    return (box_ray){ r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tfar };
+}
+
+/* The slab distances of r against the planes p: entry *tentry and exit *texit of the
+   segment [tnear, tfar] clipped to the box (it meets the box where *tentry <= *texit).
+   Robust mode enlarges the exit by Ize's factor. Written once for both arrangements: W
+   rays against one box and one ray against W boxes. */
+static inline void box_slabs(const box_ray *r, box_sides p, box_mode m, vfloat *tentry, vfloat *texit)
+{
+    vfloat tmin = r->tnear, tmax = r->tfar;
+    if (m.robust) {
+        box_slab((p.lx - r->ox) * r->ix, (p.hx - r->ox) * r->ix, &tmin, &tmax);
+        box_slab((p.ly - r->oy) * r->iy, (p.hy - r->oy) * r->iy, &tmin, &tmax);
+        box_slab((p.lz - r->oz) * r->iz, (p.hz - r->oz) * r->iz, &tmin, &tmax);
         /* Ize's factor on the smallest far distance, the ray's tfar included: a near
            distance rounded up may exceed a tfar that equals the exact entry (a hit exactly
            at tfar on the box's face); enlarging every far bound keeps the test conservative */
-        tmax = nonneg ? tmax * RS_FAR_UP
-                      : tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
+        tmax = m.nonneg ? tmax * RS_FAR_UP
+                        : tmax * vsel(tmax >= 0.0f, vsplat(RS_FAR_UP), vsplat(RS_FAR_DOWN));
     } else {
-        box_slab(lx * ix - oix, hx * ix - oix, &tmin, &tmax);
-        box_slab(ly * iy - oiy, hy * iy - oiy, &tmin, &tmax);
-        box_slab(lz * iz - oiz, hz * iz - oiz, &tmin, &tmax);
+        box_slab(p.lx * r->ix - r->oix, p.hx * r->ix - r->oix, &tmin, &tmax);
+        box_slab(p.ly * r->iy - r->oiy, p.hy * r->iy - r->oiy, &tmin, &tmax);
+        box_slab(p.lz * r->iz - r->oiz, p.hz * r->iz - r->oiz, &tmin, &tmax);
     }
     *tentry = tmin;
     *texit = tmax;
 }
 
-/* box_slabs against the box with lower planes x0, y0, z0 and upper planes x1, y1, z1,
-   each lane's near and far plane chosen by the sign of its inverse direction (nx, ny,
-   nz: the lanes where ix, iy, iz < 0). */
-static inline void box_slabs_signed(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
-                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
-                                    vmask nx, vmask ny, vmask nz, vfloat x0, vfloat y0, vfloat z0,
-                                    vfloat x1, vfloat y1, vfloat z1, int robust, int nonneg,
-                                    vfloat *tentry, vfloat *texit)
+/* The sides of box b for each lane, near and far chosen by the sign of its inverse
+   direction (nx, ny, nz: the lanes where ix, iy, iz < 0). */
+static inline box_sides box_sides_signed(box_bounds b, vmask nx, vmask ny, vmask nz)
 {
-    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, vsel(nx, x1, x0), vsel(nx, x0, x1),
-              vsel(ny, y1, y0), vsel(ny, y0, y1), vsel(nz, z1, z0), vsel(nz, z0, z1), robust, nonneg,
-              tentry, texit);
+    return (box_sides){ vsel(nx, b.x1, b.x0), vsel(nx, b.x0, b.x1), vsel(ny, b.y1, b.y0),
+                        vsel(ny, b.y0, b.y1), vsel(nz, b.z1, b.z0), vsel(nz, b.z0, b.z1) };
 }
 
-/* The slab test (box_slabs; nonneg as there, 0 when unknown): lanes whose segment
-   [tnear, tfar] meets the box; *tentry receives the entry distance. */
-static inline vmask box_test_planes(vfloat ox, vfloat oy, vfloat oz, vfloat ix, vfloat iy, vfloat iz,
-                                    vfloat oix, vfloat oiy, vfloat oiz, vfloat tnear, vfloat tfar,
-                                    vfloat lx, vfloat hx, vfloat ly, vfloat hy, vfloat lz, vfloat hz,
-                                    int robust, int nonneg, vfloat *tentry)
+/* The slab test (box_slabs): lanes whose segment meets the box; *tentry receives the
+   entry distance. */
+static inline vmask box_test_planes(const box_ray *r, box_sides p, box_mode m, vfloat *tentry)
 {
     vfloat texit;
-    box_slabs(ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar, lx, hx, ly, hy, lz, hz, robust,
-              nonneg, tentry, &texit);
+    box_slabs(r, p, m, tentry, &texit);
     return *tentry <= texit;
 }
 
@@ -115,16 +147,14 @@ static inline int shared_signs(const vray *r, vmask valid, int neg[3])
 }
 
 /* Lanes whose ray segment [r->tnear, tfar] meets the box bmin..bmax (uniform);
-   *tentry receives the entry distance (scaled parametrisation); nonneg as in box_slabs. */
+   *tentry receives the entry distance (scaled parametrisation). */
 static inline vmask box_test(const vray *r, vfloat tfar, const float *bmin, const float *bmax,
-                             int robust, int nonneg, vfloat *tentry)
+                             box_mode m, vfloat *tentry)
 {
-    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
-    vfloat lx = vsel(nx, vsplat(bmax[0]), vsplat(bmin[0])), hx = vsel(nx, vsplat(bmin[0]), vsplat(bmax[0]));
-    vfloat ly = vsel(ny, vsplat(bmax[1]), vsplat(bmin[1])), hy = vsel(ny, vsplat(bmin[1]), vsplat(bmax[1]));
-    vfloat lz = vsel(nz, vsplat(bmax[2]), vsplat(bmin[2])), hz = vsel(nz, vsplat(bmin[2]), vsplat(bmax[2]));
-    return box_test_planes(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear,
-                           tfar, lx, hx, ly, hy, lz, hz, robust, nonneg, tentry);
+    const box_ray br = box_ray_of(r, tfar);
+    const box_bounds b = { vsplat(bmin[0]), vsplat(bmin[1]), vsplat(bmin[2]),
+                           vsplat(bmax[0]), vsplat(bmax[1]), vsplat(bmax[2]) };
+    return box_test_planes(&br, box_sides_signed(b, r->ix < 0.0f, r->iy < 0.0f, r->iz < 0.0f), m, tentry);
 }
 
 #endif /* RS_BOX_TEST_H */

@@ -1,19 +1,13 @@
 /* Scene construction: validates the caller's triangles, builds the BVH, and stores the
  * kept triangles in leaf order (9 floats each) so that a leaf's triangles are adjacent. */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
+#include "clock.h"
 #include "scene.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 const char *rs_status_string(rs_status status)
 {
@@ -105,9 +99,9 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
 
     rs_bvh_params bp = { o.max_leaf_size, o.bins, o.threads, o.traversal_cost };
     rs_bvh bvh;
-    double t0 = now_seconds();
+    double t0 = rs_clock_seconds();
     int rc = rs_bvh_build(pb, m, &bp, &bvh);
-    info->build_seconds = now_seconds() - t0;
+    info->build_seconds = rs_clock_seconds() - t0;
     free(pb);
     if (rc != 0) { free(kept); rs_scene_destroy(s); return RS_ERR_NO_MEMORY; }
 

@@ -24,11 +24,6 @@
 #error "RS_W (1, 4, 8 or 16) must be defined when compiling a kernel"
 #endif
 
-#define RS_CAT2_(a, b) a##_w##b
-#define RS_CAT2(a, b) RS_CAT2_(a, b)
-/* RS_FN(trace) is trace_w1, trace_w4, ... : every width's symbols coexist in one library. */
-#define RS_FN(name) RS_CAT2(name, RS_W)
-
 #if RS_W == 1
 typedef float vfloat;
 typedef int32_t vint;

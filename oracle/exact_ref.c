@@ -22,7 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
+#include "bvh/bvh.h"
 
 /* Error-model constants: position margin eps = K_POS*u*R; t bound = K_T*u*R*(...); measured
    errors of every kernel here stay below 1/4 of these (test_agree prints the ratio). */

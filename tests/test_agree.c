@@ -81,7 +81,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     scene_data sd;
     rs_scene *s;
     if (tu_load(arg, &sd, &s) != 0) return;
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     exact_ref *ref = exact_ref_create(&m);
     char err[256];
     embree_ref *emb[2] = { embree_ref_create(&m, 0, 0, 2, err, sizeof err),

@@ -2,6 +2,7 @@
  * and tight enough to contain their triangles, leaf sizes and depth within bounds; the
  * tree is identical whatever the build thread count; awkward inputs (one triangle, many
  * identical triangles, leaf size 1 and 255, 2 and 256 bins) build and trace correctly. */
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,7 +67,7 @@ static int check_tree(const rs_scene *s, unsigned max_leaf, const char *name)
 
 static rs_scene *build(const scene_data *sd, unsigned leaf, unsigned bins, unsigned threads)
 {
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     rs_build_options bo = { leaf, bins, threads, 0 };
     rs_scene *s = NULL;
     rs_scene_create(&m, &bo, &s);
@@ -78,7 +79,7 @@ static void check_trace(const scene_data *sd, const rs_scene *s, const char *nam
 {
     ray_buffer rb;
     raygen_random(s, tu_fast() ? 5000 : 50000, 3, &rb);
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     exact_ref *ref = exact_ref_create(&m);
     exact_result *er = malloc(rb.count * sizeof *er);
     rs_hit *h = malloc(rb.count * sizeof *h);

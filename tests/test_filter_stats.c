@@ -1,11 +1,12 @@
 /* The stream filter primitive at every width with both compaction paths (hardware
  * compress where the target has it, portable otherwise), and the SIMD-efficiency
  * counters on cases whose answers are known by hand. */
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "scene.h"
+#include "kernels.h"
 #include "tap.h"
 
 typedef size_t (*filter_fn)(const int32_t *, size_t, const float *, float, int32_t *, int);

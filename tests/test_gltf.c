@@ -186,7 +186,7 @@ static void bad_geometry(void)
     char err[1024];
     int rc = scene_load_gltf(write_gltf("nan", json), &s, 1, err, sizeof err);
     if (!ok(rc == 0 && s.triangle_count == 3, "a file with a NaN vertex and a bad index loads (%s)", rc ? err : "ok")) return;
-    rs_mesh m = { s.positions, s.vertex_count, s.indices, s.triangle_count };
+    rs_mesh m = scene_data_mesh(&s);
     rs_scene *sc = NULL;
     ok(rs_scene_create(&m, NULL, &sc) == RS_OK, "and builds");
     rs_scene_info in;

@@ -12,6 +12,7 @@
  *   - closest-hit and any-hit agree on hit/miss on closed meshes for every ray;
  *   - bad input: NaN/Inf rays cost no box test at all (counters), bad vertices (NaN, Inf,
  *     near FLT_MAX) and indices are dropped and counted while the rest works. */
+#include <stdio.h>
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
@@ -49,7 +50,7 @@ static const kconf kconfs[] = {
 
 static rs_scene *build(const scene_data *sd)
 {
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     rs_scene *s = NULL;
     rs_scene_create(&m, NULL, &s);
     return s;
@@ -89,7 +90,7 @@ static void holes(const char *what, const scene_data *sd, const ray_buffer *rb)
     ok(anyd == 0, "%s: any-hit misses exactly as often as closest-hit (every kernel)", what);
     size_t mt = trace_misses(s, rb, &kconfs[3], RS_ISECT_MOLLER_TRUMBORE, 0, h);
     char err[256];
-    rs_mesh me = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh me = scene_data_mesh(sd);
     size_t emb[2] = { 0, 0 };
     for (int robust = 0; robust < 2; robust++) {
         embree_ref *e = embree_ref_create(&me, robust, 0, 2, err, sizeof err);

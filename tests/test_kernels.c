@@ -9,6 +9,7 @@
  * triangle is allowed only for a tie (the same t) or for a ray the double-precision
  * reference calls ambiguous (at an edge, where traversal order may decide). Any-hit must
  * agree with closest-hit on hit/miss for every ray. */
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -126,7 +127,7 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
 static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
     rs_rays rays = ray_buffer_view(rb);
-    size_t nmax = rb->count < 65536 ? rb->count : 65536;
+    size_t nmax = rb->count < RS_STREAM_SIZE_DEFAULT ? rb->count : RS_STREAM_SIZE_DEFAULT;
     rs_hit *ref = malloc(nmax * sizeof *ref), *h = malloc(nmax * sizeof *h);
     rs_options o;
     rs_options_default(&o);
@@ -134,7 +135,7 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
     rs_trace_closest(s, &rays, nmax, ref, &o);
     for (int wi = 0; wi < 3; wi++) {
         unsigned w = widths[wi];
-        size_t lens[5] = { 1, w - 1, w + 1, 1000, 65536 };
+        size_t lens[5] = { 1, w - 1, w + 1, 1000, RS_STREAM_SIZE_DEFAULT };
         size_t bad = 0, ran = 0;
         for (int li = 0; li < 5; li++) {
             size_t n = lens[li] < nmax ? lens[li] : nmax;
@@ -160,7 +161,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     scene_data sd;
     rs_scene *s;
     if (tu_load(arg, &sd, &s) != 0) return;
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     exact_ref *ref = exact_ref_create(&m);
     ray_buffer rb;
     raygen_random(s, nrandom, 21, &rb);

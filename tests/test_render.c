@@ -4,6 +4,7 @@
  * (ties and edge rays: at most 1% of pixels); 1 and 2 threads give bit-identical images;
  * Embree's render differs only where its hits differ, on a bounded share of pixels; bad
  * arguments fail with exit 2, a message and no output file. */
+#include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -62,7 +63,7 @@ static void check_scene(const char *arg, int res)
     render_result_free(&one);
     render_result_free(&two);
     char err[256];
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     embree_ref *e = embree_ref_create(&m, 0, 0, 2, err, sizeof err);
     render_result er;
     render_with(s, e, &sd, RK_EMBREE, 16, 2, res, &er);

@@ -53,7 +53,7 @@ int main(void)
     }
     ray_buffer rb;
     if (!ok(rayfile_read(rays, &rb, err, sizeof err) == 0, "rays file reads back")) return tap_done();
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     exact_ref *ref = exact_ref_create(&m);
     exact_result *er = malloc(count * sizeof *er);
     rs_rays rr = ray_buffer_view(&rb);

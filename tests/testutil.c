@@ -92,12 +92,14 @@ int tu_load(const char *arg, scene_data *sd, rs_scene **s)
     char err[1024];
     *s = NULL;
     if (scene_load(arg, sd, 1, err, sizeof err) != 0) {
-        diag("skipping %s: %s", arg, err);
+        /* a real scene may be absent here; a procedural one must always load */
+        if (strncmp(arg, "proc:", 5) == 0) ok(0, "%s loads (%s)", arg, err);
+        else tap_skip("%s: %s", arg, err);
         return -1;
     }
-    rs_mesh m = { sd->positions, sd->vertex_count, sd->indices, sd->triangle_count };
+    rs_mesh m = scene_data_mesh(sd);
     if (rs_scene_create(&m, NULL, s) != RS_OK) {
-        diag("skipping %s: scene build failed", arg);
+        ok(0, "%s: the scene builds", arg);
         scene_data_free(sd);
         return -1;
     }

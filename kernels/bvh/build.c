@@ -113,15 +113,19 @@ static split find_split(const build_ctx *c, size_t b, size_t e, const box *cb, d
     return best;
 }
 
-static int cmp_axis;
-static const float *cmp_centroid;
-static int cmp_refs(const void *a, const void *b)
+/* A reference with its centroid along the split axis: sorted by (key, ref), a total order,
+   so the sort's result does not depend on the sort (nor on threads: no shared state). */
+typedef struct keyed_ref {
+    float key;
+    uint32_t ref;
+} keyed_ref;
+
+static int cmp_keyed(const void *a, const void *b)
 {
-    float ca = cmp_centroid[3 * *(const uint32_t *)a + cmp_axis];
-    float cb = cmp_centroid[3 * *(const uint32_t *)b + cmp_axis];
-    if (ca < cb) return -1;
-    if (ca > cb) return 1;
-    return (*(const uint32_t *)a > *(const uint32_t *)b) - (*(const uint32_t *)a < *(const uint32_t *)b);
+    const keyed_ref *x = a, *y = b;
+    if (x->key < y->key) return -1;
+    if (x->key > y->key) return 1;
+    return (x->ref > y->ref) - (x->ref < y->ref);
 }
 
 /* Object-median split along the widest centroid axis (deep or degenerate nodes). */
@@ -130,13 +134,13 @@ static size_t median_split(build_ctx *c, size_t b, size_t e, const box *cb, int 
     int axis = 0;
     for (int k = 1; k < 3; k++)
         if (cb->hi[k] - cb->lo[k] > cb->hi[axis] - cb->lo[axis]) axis = k;
-    /* qsort's comparator has no context argument; deep splits are rare and run inside
-       one task's critical section. */
-#pragma omp critical(rs_bvh_median)
-    {
-        cmp_axis = axis;
-        cmp_centroid = c->centroid;
-        qsort(c->refs + b, e - b, sizeof(uint32_t), cmp_refs);
+    /* qsort's comparator has no context argument: the keys travel with the references */
+    keyed_ref *k = malloc((e - b) * sizeof *k);
+    if (k) { /* without memory the split keeps the current order: still a valid tree */
+        for (size_t i = b; i < e; i++) k[i - b] = (keyed_ref){ c->centroid[3 * (size_t)c->refs[i] + axis], c->refs[i] };
+        qsort(k, e - b, sizeof *k, cmp_keyed);
+        for (size_t i = b; i < e; i++) c->refs[i] = k[i - b].ref;
+        free(k);
     }
     *axis_out = axis;
     return b + (e - b) / 2;

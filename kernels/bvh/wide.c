@@ -1,5 +1,5 @@
-/* Collapse of the binary BVH into wide nodes (see bvh_wide.h). */
-#include "bvh_wide.h"
+/* Collapse of the binary BVH into wide nodes (see wide.h). */
+#include "wide.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -16,11 +16,11 @@ static void set_slot(uint32_t *w, unsigned n, unsigned k, const rs_node *b, uint
 {
     float *f = (float *)w;
     for (int a = 0; a < 3; a++) {
-        f[a * n + k] = b->bmin[a];
-        f[(3 + a) * n + k] = b->bmax[a];
+        f[(RS_WN_LO_X + a) * n + k] = b->bmin[a];
+        f[(RS_WN_HI_X + a) * n + k] = b->bmax[a];
     }
-    w[6 * n + k] = child;
-    w[7 * n + k] = count;
+    w[RS_WN_CHILD * n + k] = child;
+    w[RS_WN_COUNT * n + k] = count;
 }
 
 static void clear_node(uint32_t *w, unsigned n)
@@ -28,11 +28,11 @@ static void clear_node(uint32_t *w, unsigned n)
     float *f = (float *)w;
     for (unsigned k = 0; k < n; k++) {
         for (int a = 0; a < 3; a++) {
-            f[a * n + k] = INFINITY;
-            f[(3 + a) * n + k] = -INFINITY;
+            f[(RS_WN_LO_X + a) * n + k] = INFINITY;
+            f[(RS_WN_HI_X + a) * n + k] = -INFINITY;
         }
-        w[6 * n + k] = 0;
-        w[7 * n + k] = 0;
+        w[RS_WN_CHILD * n + k] = 0;
+        w[RS_WN_COUNT * n + k] = 0;
     }
 }
 

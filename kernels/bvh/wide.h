@@ -27,8 +27,17 @@
 
 #include "bvh.h"
 
+/* The rows of a node of arity n, each n 32-bit words: row r, slot k is word r * n + k. */
+enum rs_wnode_row {
+    RS_WN_LO_X, RS_WN_LO_Y, RS_WN_LO_Z, /* lo[3][n] (float) */
+    RS_WN_HI_X, RS_WN_HI_Y, RS_WN_HI_Z, /* hi[3][n] (float) */
+    RS_WN_CHILD,                        /* child[n] */
+    RS_WN_COUNT,                        /* count[n] */
+    RS_WN_ROWS
+};
+
 /* 32-bit words per node of arity n. */
-#define RS_WNODE_WORDS(n) (8 * (size_t)(n))
+#define RS_WNODE_WORDS(n) (RS_WN_ROWS * (size_t)(n))
 
 typedef struct rs_wbvh {
     uint32_t *nodes;     /* node_count * RS_WNODE_WORDS(arity) words, 64-byte aligned */

@@ -1,8 +1,7 @@
 /* The filter primitive at one width, exported for the tests: both compaction paths. */
 #include "filter.h"
-#include "scene.h"
-
-#define RS_CHECK_FN(name) RS_CAT2(name, RS_W)
+#include "kernels.h"
+#include "stats.h"
 
 typedef struct key_ctx {
     const float *key;
@@ -16,7 +15,7 @@ static vmask key_below(void *p, vint idx, vmask lanes)
     return vgather(c->key, idx) < c->threshold;
 }
 
-size_t RS_CHECK_FN(rs_filter_check)(const int32_t *in, size_t n, const float *key, float threshold,
+size_t RS_SYM(rs_filter_check)(const int32_t *in, size_t n, const float *key, float threshold,
                                     int32_t *out, int hardware)
 {
     key_ctx c = { key, threshold };
@@ -24,4 +23,4 @@ size_t RS_CHECK_FN(rs_filter_check)(const int32_t *in, size_t n, const float *ke
                     : stream_filter(in, n, out, key_below, &c, 0);
 }
 
-int RS_CHECK_FN(rs_filter_has_hw)(void) { return RS_HW_COMPRESS; }
+int RS_SYM(rs_filter_has_hw)(void) { return RS_HW_COMPRESS; }

@@ -5,7 +5,7 @@
 #ifndef RS_LEAF_H
 #define RS_LEAF_H
 
-#include "scene.h"
+#include "kernels.h"
 #include "stats.h"
 #include "triangle_test.h"
 
@@ -24,8 +24,6 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
                     int any, int active, rs_stats *st, vfloat *tf, leaf_best *best, const int *perm)
 {
     vmask hitany = lanes & vnot(lanes);
-    (void)st;
-    (void)active;
     for (uint32_t k = first; k < first + count; k++) {
         vfloat t = vsplat(0.0f), u = t, v = t;
         const float *p = &s->tri_verts[9 * (size_t)k];
@@ -82,23 +80,6 @@ static inline vmask leaf_intersect_shared(const rs_scene *s, uint32_t first, uin
     if (!mt && shared_perm(r, lanes, &p, perm))
         return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
     return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL);
-}
-
-/* Writes lanes 0..m-1 of a packet's best hits (scaled t back to the caller's) to
-   hits[b..b+m). */
-static inline void packet_write_hits(const leaf_best *best, const vray *r, size_t b, int m, rs_hit *hits)
-{
-    for (int i = 0; i < m; i++) {
-        rs_hit *h = &hits[b + (size_t)i];
-        if (VLANE(best->prim, i) == (int32_t)RS_INVALID) {
-            rs_hit_miss(h);
-        } else {
-            h->t = VLANE(best->t, i) * VLANE(r->tscale, i);
-            h->u = VLANE(best->u, i);
-            h->v = VLANE(best->v, i);
-            h->prim = (uint32_t)VLANE(best->prim, i);
-        }
-    }
 }
 
 /* leaf_intersect_perm without a shared permutation. */

@@ -11,32 +11,31 @@
  * tnear >= 0) as constants.
  * Compiled once per width and once more with the counters (stats.h). */
 #include "box_test.h"
-#include "scene.h"
+#include "kernels.h"
 #include "stats.h"
 #include "leaf.h"
+#include "packet_hits.h"
 
 /* The lanes of bits among `lanes` whose ray meets one box: planes by each lane's signs,
    or once for the packet when its rays share them (uniform; plane[] = the indices into the
    node's bmin[3] bmax[3] of the near x, far x, near y, far y, near z, far z planes). Bits
    straight from a masked compare (simd.h vle_bits). */
 static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, int uniform, const int *plane,
-                                  int robust, int nonneg, unsigned lanes)
+                                  box_mode mode, unsigned lanes)
 {
-    vfloat lx, hx, ly, hy, lz, hz;
+    box_sides p;
     if (uniform) {
         const float *f = n->bmin; /* bmin[3] then bmax[3] */
-        lx = vsplat(f[plane[0]]); hx = vsplat(f[plane[1]]);
-        ly = vsplat(f[plane[2]]); hy = vsplat(f[plane[3]]);
-        lz = vsplat(f[plane[4]]); hz = vsplat(f[plane[5]]);
+        p = (box_sides){ vsplat(f[plane[0]]), vsplat(f[plane[1]]), vsplat(f[plane[2]]),
+                         vsplat(f[plane[3]]), vsplat(f[plane[4]]), vsplat(f[plane[5]]) };
     } else {
-        vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
-        lx = vsel(nx, vsplat(n->bmax[0]), vsplat(n->bmin[0])); hx = vsel(nx, vsplat(n->bmin[0]), vsplat(n->bmax[0]));
-        ly = vsel(ny, vsplat(n->bmax[1]), vsplat(n->bmin[1])); hy = vsel(ny, vsplat(n->bmin[1]), vsplat(n->bmax[1]));
-        lz = vsel(nz, vsplat(n->bmax[2]), vsplat(n->bmin[2])); hz = vsel(nz, vsplat(n->bmin[2]), vsplat(n->bmax[2]));
+        const box_bounds b = { vsplat(n->bmin[0]), vsplat(n->bmin[1]), vsplat(n->bmin[2]),
+                               vsplat(n->bmax[0]), vsplat(n->bmax[1]), vsplat(n->bmax[2]) };
+        p = box_sides_signed(b, r->ix < 0.0f, r->iy < 0.0f, r->iz < 0.0f);
     }
+    const box_ray br = box_ray_of(r, tf);
     vfloat te, tx;
-    box_slabs(r->ox, r->oy, r->oz, r->ix, r->iy, r->iz, r->oix, r->oiy, r->oiz, r->tnear, tf,
-              lx, hx, ly, hy, lz, hz, robust, nonneg, &te, &tx);
+    box_slabs(&br, p, mode, &te, &tx);
     return vle_bits(te, tx, lanes);
 }
 
@@ -45,13 +44,22 @@ typedef struct pframe {
     unsigned mask;
 } pframe;
 
+/* How a packet is traversed. uniform: its rays share every direction sign (planes chosen
+   once, plane[]); shared_axes: they share the watertight axes (leaf tests permuted once,
+   leaf.h); mt: Moller-Trumbore instead of watertight; robust, nonneg: box_mode; any: any
+   hit. */
+typedef struct packet_flags {
+    int uniform, shared_axes, mt, robust, nonneg, any;
+} packet_flags;
+
 /* The packet from the root: pushes, pops, box tests and leaves (closest hit in *best, or
-   any hit). Inlined once with the flags of coherent rays as constants (trace_packet). */
+   any hit). Inlined once more with the flags of coherent rays as constants (trace_packet). */
 static inline __attribute__((always_inline)) void
 traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
-         const int *plane, const unsigned *dneg, unsigned root, int uniform, int shared_axes, int mt, int robust,
-         int nonneg, int any, rs_stats *st)
+         const int *plane, const unsigned *dneg, unsigned root, packet_flags f, rs_stats *st)
 {
+    const int uniform = f.uniform, shared_axes = f.shared_axes, mt = f.mt, any = f.any;
+    const box_mode mode = { f.robust, f.nonneg };
     pframe stack[RS_BVH_MAX_DEPTH + 2];
     int sp = 0;
     /* the node being visited and its rays; the far child of two waits on the stack */
@@ -61,7 +69,6 @@ traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vflo
         if (any) bits &= vmovemask(*tf > -__builtin_inff());
         if (bits) {
             int active = __builtin_popcount(bits);
-            (void)active;
             RS_COUNT(st, nodes_active, active);
             const rs_node *nd = &s->nodes[cur.node];
             if (nd->count > 0) {
@@ -73,8 +80,8 @@ traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vflo
                                           best);
             } else {
                 const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
-                unsigned hl = packet_box(r, *tf, l, uniform, plane, robust, nonneg, bits);
-                unsigned hr = packet_box(r, *tf, rn, uniform, plane, robust, nonneg, bits);
+                unsigned hl = packet_box(r, *tf, l, uniform, plane, mode, bits);
+                unsigned hr = packet_box(r, *tf, rn, uniform, plane, mode, bits);
                 RS_COUNT(st, box_ops, 2);
                 RS_COUNT(st, box_issued, 2 * RS_W);
                 RS_COUNT(st, box_active, 2 * active);
@@ -102,7 +109,6 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
                          const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
-    (void)st;
     vray r;
     vmask valid = ray_load_group(rays, b, m, &r);
     vfloat tf = r.tfar;
@@ -119,18 +125,17 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     int perm[3] = { 0, 1, 2 };
     const int shared_axes = !mt && shared_perm(&r, valid, &pr, perm);
     if (s->nodes && vany(valid)) {
-        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, plane, robust, nonneg, vmovemask(valid));
+        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, plane, (box_mode){ robust, nonneg }, vmovemask(valid));
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
-        if (uniform && shared_axes && robust && nonneg) {
-            if (any)
-                traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, 1, 1, 0, 1, 1, 1, st);
-            else
-                traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, 1, 1, 0, 1, 1, 0, st);
-        } else {
-            traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root, uniform, shared_axes, mt, robust, nonneg, any, st);
-        }
+        if (uniform && shared_axes && robust && nonneg) /* coherent rays: the flags as constants */
+            RS_FOLD_FLAG(any, traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root,
+                                       (packet_flags){ .uniform = 1, .shared_axes = 1, .mt = 0, .robust = 1,
+                                                       .nonneg = 1, .any = B_ }, st));
+        else
+            traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root,
+                     (packet_flags){ uniform, shared_axes, mt, robust, nonneg, any }, st);
     }
     packet_write_hits(&best, &r, b, m, hits);
 }

@@ -2,7 +2,7 @@
  * nearest child first by box entry distance, culling boxes entered beyond the current
  * closest hit. It uses the same box and triangle tests as the SIMD kernels (box_test.h,
  * triangle_test.h), so every SIMD kernel can be checked against it bit for bit. */
-#include "scene.h"
+#include "kernels.h"
 #include "stats.h"
 #include "box_test.h"
 #include "triangle_test.h"
@@ -21,7 +21,6 @@ static inline int isect(const vray *r, float tfar, const float *p, int mt, float
 static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *h,
                       const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
-    (void)st;
     vray r;
     rs_hit_miss(h);
     if (!ray_setup(&r, rays->org_x[i], rays->org_y[i], rays->org_z[i], rays->dir_x[i],
@@ -35,7 +34,7 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     int sp = 0;
     float te;
     RS_COUNT(st, box_ops, 1); RS_COUNT(st, box_issued, 1); RS_COUNT(st, box_active, 1);
-    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, robust, 0, &te)) return;
+    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, (box_mode){ robust, 0 }, &te)) return;
     stack[sp++] = (stack_entry){ 0, te };
     while (sp > 0) {
         stack_entry e = stack[--sp];
@@ -59,8 +58,8 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
         const rs_node *l = &s->nodes[n->index], *rn = l + 1;
         float tl, tr;
         RS_COUNT(st, box_ops, 2); RS_COUNT(st, box_issued, 2); RS_COUNT(st, box_active, 2);
-        int hl = box_test(&r, tfar, l->bmin, l->bmax, robust, 0, &tl);
-        int hr = box_test(&r, tfar, rn->bmin, rn->bmax, robust, 0, &tr);
+        int hl = box_test(&r, tfar, l->bmin, l->bmax, (box_mode){ robust, 0 }, &tl);
+        int hr = box_test(&r, tfar, rn->bmin, rn->bmax, (box_mode){ robust, 0 }, &tr);
         if (hl && hr) {
             if (tl <= tr) {
                 stack[sp++] = (stack_entry){ n->index + 1, tr };
@@ -84,14 +83,14 @@ done:
     }
 }
 
-void RS_KFN(rs_scalar_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+void RS_SYM(rs_scalar_closest)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
                                rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
 {
     for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 0, st);
     RS_COUNT(st, rays, end - begin);
 }
 
-void RS_KFN(rs_scalar_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+void RS_SYM(rs_scalar_any)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
                            rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st)
 {
     for (size_t i = begin; i < end; i++) trace_one(s, rays, i, &hits[i], cfg, 1, st);

@@ -12,20 +12,20 @@
  * leaf the substream's rays are tested W at a time against each of its triangles.
  *
  * Each level of the depth-first walk keeps one substream in the workspace's pool
- * (stream_ws.h).
+ * (workspace.h).
  */
 #include "box_test.h"
 #include "filter.h"
-#include "stream_ws.h"
+#include "streams.h"
 
 /* Gathers what the box test needs for the rays idx. */
 static inline void gather_box(const stream_ws *w, vint idx, int robust, vray *r)
 {
-    vint i8 = idx << 3;
-    r->ix = vgather(w->rec + 4, i8); r->iy = vgather(w->rec + 5, i8); r->iz = vgather(w->rec + 6, i8);
-    r->tnear = vgather(w->rec + 3, i8);
+    vint i8 = rec_offsets(idx);
+    r->ix = vgather(w->rec + REC_IX, i8); r->iy = vgather(w->rec + REC_IY, i8); r->iz = vgather(w->rec + REC_IZ, i8);
+    r->tnear = vgather(w->rec + REC_TNEAR, i8);
     if (robust) {
-        r->ox = vgather(w->rec, i8); r->oy = vgather(w->rec + 1, i8); r->oz = vgather(w->rec + 2, i8);
+        r->ox = vgather(w->rec + REC_OX, i8); r->oy = vgather(w->rec + REC_OY, i8); r->oz = vgather(w->rec + REC_OZ, i8);
     } else {
         r->oix = vgather(w->oix, idx); r->oiy = vgather(w->oiy, idx); r->oiz = vgather(w->oiz, idx);
     }
@@ -46,7 +46,7 @@ static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint id
     memset(&r, 0, sizeof r);
     gather_box(c->w, idx, robust, &r);
     vfloat te;
-    vmask hit = box_test(&r, vgather(c->w->rec + 7, idx << 3), c->node->bmin, c->node->bmax, robust, 0, &te) & lanes;
+    vmask hit = box_test(&r, vgather(c->w->rec + REC_TFAR, rec_offsets(idx)), c->node->bmin, c->node->bmax, (box_mode){ robust, 0 }, &te) & lanes;
     if (c->axis >= 0) { /* the sign of 1/d is the sign of d (-0 gives -inf): no extra gather */
         vfloat inv = c->axis == 0 ? r.ix : c->axis == 1 ? r.iy : r.iz;
         c->neg += (size_t)__builtin_popcount(vmovemask(hit & (inv < 0.0f)));

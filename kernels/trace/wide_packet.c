@@ -1,6 +1,6 @@
 /* Packet traversal of the wide tree: W consecutive rays (the caller lays them out as pixel
  * blocks: 2x2 at W = 4, 4x2 at W = 8, 4x4 at W = 16) traverse the W-ary tree of
- * bvh_wide.h together with an active mask, the arrangement of Embree's coherent packet
+ * bvh/wide.h together with an active mask, the arrangement of Embree's coherent packet
  * calls (Wald, Benthin & Boulos 2008 for the wide nodes). At a node every child box is
  * tested against the packet (one W-lane operation per child); the children some active
  * ray hits are visited nearest first by the smallest entry distance among their rays,
@@ -10,8 +10,10 @@
  * Compiled once per width and once more with the counters (stats.h). */
 #include "box_test.h"
 #include "leaf.h"
-#include "scene.h"
+#include "packet_hits.h"
+#include "kernels.h"
 #include "stats.h"
+#include "wnode.h"
 
 typedef struct wpframe {
     uint32_t child, count; /* inner node (count 0) or leaf triangles */
@@ -35,7 +37,6 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                          rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
-    (void)st;
     vray r;
     vmask valid = ray_load_group(rays, b, m, &r);
     vfloat tf = r.tfar;
@@ -59,29 +60,28 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
             unsigned bits = vmovemask(mask);
             if (!bits) continue;
             int active = __builtin_popcount(bits);
-            (void)active;
             RS_COUNT(st, nodes_active, active);
             if (f.count > 0) {
                 leaf_intersect_shared(s, f.child, f.count, &r, mask, mt, any, active, st, &tf, &best);
                 continue;
             }
-            const uint32_t *nd = rs_wbvh_node(t, f.child);
-            const float *bx = (const float *)nd;
+            const wnode *nd = wnode_at(t, f.child);
             int first = sp;
             for (int c = 0; c < RS_W; c++) {
-                if (!(bx[c] <= bx[3 * RS_W + c])) break; /* unused slots come last */
+                if (!(nd->plane[PLANE_LO_X][c] <= nd->plane[PLANE_HI_X][c])) break; /* unused slots come last */
                 vfloat te, tx;
+                const box_ray br = box_ray_of(&r, tf);
+                const box_mode mode = { robust, nonneg };
                 if (uniform) {
-                    box_slabs(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
-                              vsplat(bx[plane[0] * RS_W + c]), vsplat(bx[plane[1] * RS_W + c]),
-                              vsplat(bx[plane[2] * RS_W + c]), vsplat(bx[plane[3] * RS_W + c]),
-                              vsplat(bx[plane[4] * RS_W + c]), vsplat(bx[plane[5] * RS_W + c]), robust,
-                              nonneg, &te, &tx);
+                    const box_sides p = { vsplat(nd->plane[plane[0]][c]), vsplat(nd->plane[plane[1]][c]),
+                                          vsplat(nd->plane[plane[2]][c]), vsplat(nd->plane[plane[3]][c]),
+                                          vsplat(nd->plane[plane[4]][c]), vsplat(nd->plane[plane[5]][c]) };
+                    box_slabs(&br, p, mode, &te, &tx);
                 } else {
-                    vfloat x0 = vsplat(bx[c]), y0 = vsplat(bx[RS_W + c]), z0 = vsplat(bx[2 * RS_W + c]);
-                    vfloat x1 = vsplat(bx[3 * RS_W + c]), y1 = vsplat(bx[4 * RS_W + c]), z1 = vsplat(bx[5 * RS_W + c]);
-                    box_slabs_signed(r.ox, r.oy, r.oz, r.ix, r.iy, r.iz, r.oix, r.oiy, r.oiz, r.tnear, tf,
-                                     nx, ny, nz, x0, y0, z0, x1, y1, z1, robust, nonneg, &te, &tx);
+                    const box_bounds b = { vsplat(nd->plane[PLANE_LO_X][c]), vsplat(nd->plane[PLANE_LO_Y][c]),
+                                           vsplat(nd->plane[PLANE_LO_Z][c]), vsplat(nd->plane[PLANE_HI_X][c]),
+                                           vsplat(nd->plane[PLANE_HI_Y][c]), vsplat(nd->plane[PLANE_HI_Z][c]) };
+                    box_slabs(&br, box_sides_signed(b, nx, ny, nz), mode, &te, &tx);
                 }
                 RS_COUNT(st, box_ops, 1);
                 RS_COUNT(st, box_issued, RS_W);
@@ -92,13 +92,13 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 float tmin = vhmin(vsel(lanes_of(hb), te, vsplat(__builtin_inff())));
                 int k = sp++;
                 /* any hit: leaf children first (they can finish rays), then nearest */
-                int leaf = any && nd[7 * RS_W + c] > 0;
+                int leaf = any && nd->count[c] > 0;
                 while (k > first && (leaf ? (stack[k - 1].count == 0 || stack[k - 1].t < tmin)
                                           : ((!any || stack[k - 1].count == 0) && stack[k - 1].t < tmin))) {
                     stack[k] = stack[k - 1];
                     k--;
                 }
-                stack[k] = (wpframe){ nd[6 * RS_W + c], nd[7 * RS_W + c], tmin, hb };
+                stack[k] = (wpframe){ nd->child[c], nd->count[c], tmin, hb };
             }
         }
     }

@@ -8,37 +8,22 @@ FUZZ_CXX     ?= clang++-14
 FUZZ_SECONDS ?= 60
 FUZZ_DIR     := build-fuzz
 FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined
-FUZZ_CFLAGS  := -g -O1 -march=$(ARCH) -Wall -Wextra -Wno-unknown-pragmas -Wno-psabi $(FUZZ_SAN) -fsanitize=fuzzer-no-link
-# the library's own source lists (Makefile), so that a new kernel is fuzzed without edits here
+# The library and the driver objects the targets need come from the Makefile's own rules
+# and source lists, made again into $(FUZZ_DIR) with clang, no OpenMP, -O1 and the
+# sanitizers (clang's warnings differ from GCC's, so they are not errors here).
+FUZZ_VARS    := BUILD=$(FUZZ_DIR) CC=$(FUZZ_CC) CXX=$(FUZZ_CXX) OPT=-O1 OPENMP= \
+                WARN="-Wall -Wextra -Wno-unknown-pragmas -Wno-unknown-warning-option" \
+                SAN="$(FUZZ_SAN) -fsanitize=fuzzer-no-link"
 FUZZ_TARGETS := fuzz_gltf fuzz_rayfile fuzz_kernels
-FUZZ_DRV     := driver/scene_data.c driver/scene_proc.c driver/rayfile.c
-FUZZ_KOBJ    := $(LIB_SRC:kernels/%.c=$(FUZZ_DIR)/lib/%.o) \
-                $(KERNEL_W1:kernels/%.c=$(FUZZ_DIR)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(FUZZ_DIR)/lib/%_w1s.o) \
-                $(foreach w,$(WIDTHS),$(KERNEL_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w).o) \
-                   $(KERNEL_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w)s.o) $(CHECK_SIMD:kernels/%.c=$(FUZZ_DIR)/lib/%_w$(w).o))
-FUZZ_DOBJ    := $(FUZZ_DRV:driver/%.c=$(FUZZ_DIR)/drv/%.o) $(FUZZ_DIR)/drv/scene_gltf.o
+FUZZ_DOBJ    := $(patsubst driver/%.c,$(FUZZ_DIR)/drv/%.o,driver/scene_data.c driver/scene_proc.c driver/rayfile.c) \
+                $(FUZZ_DIR)/drv/scene_gltf.o
 
-$(FUZZ_DIR)/lib/%.o: kernels/%.c $(HEADERS)
-	@mkdir -p $(@D)
-	$(FUZZ_CC) -std=c11 $(FUZZ_CFLAGS) -ffp-contract=off -Iinclude -Ikernels -c $< -o $@
-define fuzz_width_rules
-$(FUZZ_DIR)/lib/%_w$(1).o: kernels/%.c $(HEADERS)
-	@mkdir -p $$(@D)
-	$$(FUZZ_CC) -std=c11 $$(FUZZ_CFLAGS) -ffp-contract=off -Iinclude -Ikernels -DRS_W=$(1) -c $$< -o $$@
-$(FUZZ_DIR)/lib/%_w$(1)s.o: kernels/%.c $(HEADERS)
-	@mkdir -p $$(@D)
-	$$(FUZZ_CC) -std=c11 $$(FUZZ_CFLAGS) -ffp-contract=off -Iinclude -Ikernels -DRS_W=$(1) -DRS_STATS -c $$< -o $$@
-endef
-$(foreach w,1 $(WIDTHS),$(eval $(call fuzz_width_rules,$(w))))
-$(FUZZ_DIR)/drv/%.o: driver/%.c $(HEADERS)
-	@mkdir -p $(@D)
-	$(FUZZ_CC) -std=c11 -D_GNU_SOURCE $(FUZZ_CFLAGS) -Iinclude -Idriver -c $< -o $@
-$(FUZZ_DIR)/drv/%.o: driver/%.cpp $(HEADERS)
-	@mkdir -p $(@D)
-	$(FUZZ_CXX) -std=c++17 $(FUZZ_CFLAGS) -Iinclude -Idriver -c $< -o $@
-$(FUZZ_DIR)/%: tests/fuzz/%.c $(FUZZ_KOBJ) $(FUZZ_DOBJ)
-	$(FUZZ_CXX) $(FUZZ_CFLAGS) -fsanitize=fuzzer -x c -std=c11 -D_GNU_SOURCE -Iinclude -Idriver $< -x none \
-	  $(FUZZ_KOBJ) $(FUZZ_DOBJ) -ltinygltf -lm -lpthread -o $@
+.PHONY: fuzz-objects
+fuzz-objects:
+	@$(MAKE) --no-print-directory $(FUZZ_VARS) $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ)
+$(FUZZ_DIR)/%: tests/fuzz/%.c fuzz-objects
+	$(FUZZ_CXX) $(DEPFLAGS) -g -O1 -march=$(ARCH) -Wall -Wextra $(FUZZ_SAN) -fsanitize=fuzzer -x c -std=c11 \
+	  -D_GNU_SOURCE -Iinclude -Idriver $< -x none $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ) -ltinygltf -lm -lpthread -o $@
 
 .PHONY: fuzz fuzz-deps
 fuzz-deps:

@@ -11,7 +11,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     scene_data sd;
     char err[512];
     if (scene_load_gltf_memory(data, size, &sd, 1, err, sizeof err) != 0) return 0;
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     rs_scene *s = NULL;
     if (sd.triangle_count < 200000 && rs_scene_create(&m, NULL, &s) == RS_OK) {
         float ox = 0, oy = 0, oz = 5, dx = 0, dy = 0, dz = -1, tn = 0, tf = 1e30f;

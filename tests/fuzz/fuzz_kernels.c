@@ -18,7 +18,7 @@ static void setup(void)
     scene_data sd;
     char err[256];
     if (scene_make_procedural("soup:300:5", &sd, err, sizeof err) != 0) abort();
-    rs_mesh m = { sd.positions, sd.vertex_count, sd.indices, sd.triangle_count };
+    rs_mesh m = scene_data_mesh(&sd);
     if (rs_scene_create(&m, NULL, &scene) != RS_OK) abort();
     ntri = sd.triangle_count;
     scene_data_free(&sd);

@@ -1,0 +1,87 @@
+/* The kernels the library is built with, and what every kernel entry point shares: the
+ * resolved trace options (rs_trace_cfg), the entry-point type, the one list of kernels x
+ * widths that generates their declarations here and the dispatch table in api.c, and the
+ * miss record.
+ *
+ * Instantiation (sleef-style): a kernel source is compiled once per width W with
+ * -DRS_W=W, and once more per width with -DRS_STATS (stats.h); RS_SYM(name) names a
+ * symbol of that build: name_w<W>, with the suffix "s" in the counting build. The entry
+ * points of kind K at width W are therefore (RS_KERNEL_LIST below; each also with "s"):
+ *   rs_scalar_closest_w1 rs_scalar_any_w1 rs_stream_closest_w4 rs_stream_any_w4
+ *   rs_stream_closest_w8 rs_stream_any_w8 rs_stream_closest_w16 rs_stream_any_w16
+ *   rs_packet_closest_w4 rs_packet_any_w4 rs_packet_closest_w8 rs_packet_any_w8
+ *   rs_packet_closest_w16 rs_packet_any_w16 rs_wide_closest_w4 rs_wide_any_w4
+ *   rs_wide_closest_w8 rs_wide_any_w8 rs_wide_closest_w16 rs_wide_any_w16
+ *   rs_wide_packet_closest_w4 rs_wide_packet_any_w4
+ *   rs_wide_packet_closest_w8 rs_wide_packet_any_w8
+ *   rs_wide_packet_closest_w16 rs_wide_packet_any_w16
+ * and, for the tests, rs_filter_check_w4/8/16 and rs_filter_has_hw_w4/8/16
+ * (trace/filter_check.c). tests/test_exports checks that the library defines exactly
+ * these.
+ */
+#ifndef RS_KERNELS_H
+#define RS_KERNELS_H
+
+#include "scene.h"
+
+/* What a kernel needs to know from rs_options, resolved and validated by api.c. */
+typedef struct rs_trace_cfg {
+    int isect;              /* rs_isect */
+    int robust;             /* Ize bounds on/off */
+    size_t stream_size;     /* rays per stream (stream and wide kernels) */
+    size_t single_below;    /* wide kernel: substreams smaller than this go one ray at a time */
+    const rs_wbvh *wide;    /* wide kernels: the tree of arity W */
+} rs_trace_cfg;
+
+/* Every kernel entry point: traces rays [begin, end), writing hits[begin, end); st is
+   NULL for the plain variants and the thread's counters for the counting ones. */
+typedef void (*rs_kernel_fn)(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                             rs_hit *hits, const rs_trace_cfg *cfg, rs_stats *st);
+
+/* Every kernel kind and width: X(kind, W). */
+#define RS_KERNEL_LIST(X)                                                                         \
+    X(scalar, 1)                                                                                  \
+    X(stream, 4) X(stream, 8) X(stream, 16)                                                       \
+    X(packet, 4) X(packet, 8) X(packet, 16)                                                       \
+    X(wide, 4) X(wide, 8) X(wide, 16)                                                             \
+    X(wide_packet, 4) X(wide_packet, 8) X(wide_packet, 16)
+
+/* The symbol names of kind K at width W: closest and any hit, plain and counting. */
+#define RS_KERNEL_SYM(kind, W, query, suffix) rs_##kind##_##query##_w##W##suffix
+
+#define RS_DECLARE_KERNEL_(kind, W)                                                               \
+    void RS_KERNEL_SYM(kind, W, closest, )(const rs_scene *, const rs_rays *, size_t, size_t,    \
+                                           rs_hit *, const rs_trace_cfg *, rs_stats *);          \
+    void RS_KERNEL_SYM(kind, W, any, )(const rs_scene *, const rs_rays *, size_t, size_t,        \
+                                       rs_hit *, const rs_trace_cfg *, rs_stats *);              \
+    void RS_KERNEL_SYM(kind, W, closest, s)(const rs_scene *, const rs_rays *, size_t, size_t,   \
+                                            rs_hit *, const rs_trace_cfg *, rs_stats *);         \
+    void RS_KERNEL_SYM(kind, W, any, s)(const rs_scene *, const rs_rays *, size_t, size_t,       \
+                                        rs_hit *, const rs_trace_cfg *, rs_stats *);
+RS_KERNEL_LIST(RS_DECLARE_KERNEL_)
+
+/* Writes the miss record. */
+static inline void rs_hit_miss(rs_hit *h)
+{
+    h->t = __builtin_inff();
+    h->u = 0.0f;
+    h->v = 0.0f;
+    h->prim = RS_INVALID;
+}
+
+/* Filter primitive exported for the tests (trace/filter_check.c, one per width): keeps
+   the elements of in[0..n) whose key[element] < threshold, in order, into out (room for
+   n + 16); hardware selects the hardware compress path (if the target has one) or the
+   portable path. Returns the count. */
+size_t rs_filter_check_w4(const int32_t *in, size_t n, const float *key, float threshold,
+                          int32_t *out, int hardware);
+size_t rs_filter_check_w8(const int32_t *in, size_t n, const float *key, float threshold,
+                          int32_t *out, int hardware);
+size_t rs_filter_check_w16(const int32_t *in, size_t n, const float *key, float threshold,
+                           int32_t *out, int hardware);
+/* 1 if the width has a hardware compress path in this build. */
+int rs_filter_has_hw_w4(void);
+int rs_filter_has_hw_w8(void);
+int rs_filter_has_hw_w16(void);
+
+#endif /* RS_KERNELS_H */

@@ -1,0 +1,69 @@
+/* In-register transposes for writing W lanes as W records (part of the SIMD vocabulary,
+ * simd.h): with AVX-512 at W = 16 and AVX at W = 8 a group of lanes is transposed in
+ * registers and stored a vector at a time; elsewhere lane by lane. GCC compiles the
+ * lane-by-lane form into inserts and scalar stores (docs/performance.md). */
+#ifndef RS_SIMD_TRANSPOSE_H
+#define RS_SIMD_TRANSPOSE_H
+
+#include <string.h>
+
+#include "simd.h"
+
+#if RS_W == 16 && defined(__AVX512F__)
+/* Within each 128-bit lane j: out[k] = (a, b, c, d)[4j + k], a 4x4 transpose per lane. */
+static inline void transpose4_lanes(__m512 a, __m512 b, __m512 c, __m512 d, __m512 out[4])
+{
+    const __m512 t0 = _mm512_unpacklo_ps(a, b), t1 = _mm512_unpackhi_ps(a, b);
+    const __m512 t2 = _mm512_unpacklo_ps(c, d), t3 = _mm512_unpackhi_ps(c, d);
+    out[0] = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    out[1] = _mm512_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    out[2] = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    out[3] = _mm512_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+#elif RS_W == 8 && defined(__AVX__)
+/* Within each 128-bit half j: out[k] = (a, b, c, d)[4j + k], a 4x4 transpose per half. */
+static inline void transpose4_halves(__m256 a, __m256 b, __m256 c, __m256 d, __m256 out[4])
+{
+    const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+    const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+    out[0] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    out[1] = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    out[2] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    out[3] = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+#endif
+
+/* Writes W records of four 32-bit fields (fields g[0..4), record l from lane l) to out[0..4W)
+   (any 32-bit fields: stored as bits, never read as floats): with
+   AVX-512 at W = 16 and AVX at W = 8 transposed in registers and stored a vector at a time,
+   otherwise lane by lane. */
+static inline void store_quads(float *out, const vfloat g[4])
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    __m512 c[4];
+    transpose4_lanes((__m512)g[0], (__m512)g[1], (__m512)g[2], (__m512)g[3], c); /* c[k] lane j: record 4j+k */
+    const __m512 p0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 p1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(1, 0, 1, 0));
+    const __m512 q0 = _mm512_shuffle_f32x4(c[0], c[1], _MM_SHUFFLE(3, 2, 3, 2));
+    const __m512 q1 = _mm512_shuffle_f32x4(c[2], c[3], _MM_SHUFFLE(3, 2, 3, 2));
+    _mm512_storeu_ps(out, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(2, 0, 2, 0)));      /* records 0-3 */
+    _mm512_storeu_ps(out + 16, _mm512_shuffle_f32x4(p0, p1, _MM_SHUFFLE(3, 1, 3, 1))); /* 4-7 */
+    _mm512_storeu_ps(out + 32, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(2, 0, 2, 0))); /* 8-11 */
+    _mm512_storeu_ps(out + 48, _mm512_shuffle_f32x4(q0, q1, _MM_SHUFFLE(3, 1, 3, 1))); /* 12-15 */
+#elif RS_W == 8 && defined(__AVX__)
+    __m256 c[4];
+    transpose4_halves((__m256)g[0], (__m256)g[1], (__m256)g[2], (__m256)g[3], c); /* c[k] half j: record 4j+k */
+    _mm256_storeu_ps(out, _mm256_permute2f128_ps(c[0], c[1], 0x20));      /* records 0, 1 */
+    _mm256_storeu_ps(out + 8, _mm256_permute2f128_ps(c[2], c[3], 0x20));  /* 2, 3 */
+    _mm256_storeu_ps(out + 16, _mm256_permute2f128_ps(c[0], c[1], 0x31)); /* 4, 5 */
+    _mm256_storeu_ps(out + 24, _mm256_permute2f128_ps(c[2], c[3], 0x31)); /* 6, 7 */
+#else
+    for (int l = 0; l < RS_W; l++)
+        for (int k = 0; k < 4; k++) {
+            const float x = g[k][l]; /* any 32-bit field: copied as bits */
+            memcpy(out + 4 * l + k, &x, sizeof x);
+        }
+#endif
+}
+
+#endif /* RS_SIMD_TRANSPOSE_H */

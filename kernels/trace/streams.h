@@ -1,0 +1,56 @@
+/* The loop over the streams of a call, shared by the stream kernels (stream.c, wide.c):
+ * one workspace per call, each stream set up, walked by the kernel's trace_stream, and
+ * written back; and the macro that makes a kernel's entry points from its trace_stream.
+ * A stream kernel includes this one header: the stages it brings are
+ *   workspace.h   the workspace's named layout and record operations
+ *   setup.h       rays into records (and the first substream)
+ *   leaf_stage.h  substreams against leaves (W rays at a time, or ray/triangle pairs)
+ *   write_hits.h  the best hits back to the caller's records */
+#ifndef RS_TRACE_STREAMS_H
+#define RS_TRACE_STREAMS_H
+
+#include "leaf_stage.h"
+#include "setup.h"
+#include "workspace.h"
+#include "write_hits.h"
+
+/* Traces the stream of rays [b, b+n) (set up into w by the callee); 0, or -1 if memory
+   ran out. */
+typedef int (*stream_trace_fn)(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b,
+                               size_t n, rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st);
+
+/* Runs the streams of [begin, end); on allocation failure falls back to the scalar
+   reference kernel for the rest (same answers, no crash). */
+static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
+                        rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st,
+                        stream_trace_fn trace_stream)
+{
+    size_t ss = cfg->stream_size ? cfg->stream_size : RS_STREAM_SIZE_DEFAULT;
+    if (ss > end - begin) ss = end - begin;
+    stream_ws w;
+    int ok = ss > 0 && ws_init(&w, ss) == 0;
+    size_t b = begin;
+    while (ok && b < end) {
+        size_t n = end - b < ss ? end - b : ss;
+        if (trace_stream(&w, s, rays, b, n, hits, cfg, any, st) != 0) break;
+        RS_COUNT(st, rays, n);
+        b += n;
+    }
+    if (ss > 0) ws_free(&w);
+    if (b < end) {
+        if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
+        else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
+    }
+}
+
+/* The entry points of a stream kernel whose static trace_stream traces one stream. */
+#define RS_DEFINE_STREAM_KERNEL(kind)                                                              \
+    static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,              \
+                    rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)                 \
+    {                                                                                            \
+        run_streams(s, rays, begin, end, hits, cfg, any, st, trace_stream);                      \
+    }                                                                                            \
+    RS_DEFINE_ENTRY_POINTS(kind)
+
+
+#endif /* RS_TRACE_STREAMS_H */

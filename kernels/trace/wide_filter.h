@@ -1,0 +1,141 @@
+/* The wide kernel's stream filter (Tsakok 2009): a node's substream, W rays at a time,
+ * against every child box of the node, each child's survivors compacted into its own
+ * substream; groups too small to fill the lanes are tested as ray/child pairs. Included by
+ * wide.c (compiled per width). */
+#ifndef RS_TRACE_WIDE_FILTER_H
+#define RS_TRACE_WIDE_FILTER_H
+
+#include "box_test.h"
+#include "workspace.h"
+#include "wnode.h"
+
+/* Number of used child slots (unused ones have lo > hi and come last). */
+static inline int children_used(const wnode *nd)
+{
+    int k = 0;
+    while (k < RS_W && nd->plane[PLANE_LO_X][k] <= nd->plane[PLANE_HI_X][k]) k++;
+    return k;
+}
+
+/* Where a node's filter writes: child c's survivors to out + c * stride, their count to
+   cnt[c], and (closest hit) their entry distances summed lane-wise into acc[c]. */
+typedef struct child_streams {
+    int32_t *out;
+    size_t stride;
+    size_t *cnt;
+    vfloat *acc;
+} child_streams;
+
+/* Tests one gathered group r (lanes in bits `lanes`, ray indices idx) against the nc
+   children of node nd and appends each child's survivors to its substream (see
+   filter_children); the mode's flags are constants in each call (RS_FOLD_FLAG). */
+static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lanes, const box_ray *r,
+                                child_streams o, box_mode mode, int any)
+{
+    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
+    for (int c = 0; c < nc; c++) {
+        const box_bounds b = { vsplat(nd->plane[PLANE_LO_X][c]), vsplat(nd->plane[PLANE_LO_Y][c]),
+                               vsplat(nd->plane[PLANE_LO_Z][c]), vsplat(nd->plane[PLANE_HI_X][c]),
+                               vsplat(nd->plane[PLANE_HI_Y][c]), vsplat(nd->plane[PLANE_HI_Z][c]) };
+        vfloat te, tx;
+        box_slabs(r, box_sides_signed(b, nx, ny, nz), mode, &te, &tx);
+        unsigned hit = vle_bits(te, tx, lanes);
+        if (!any) o.acc[c] = o.acc[c] + vkeep(hit, te); /* any hit orders by count */
+        o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], idx, hit);
+    }
+}
+
+/* A group of m rays with m * nc <= W against the nc children of node f as ray/child pairs,
+   one per lane (lane l: ray l / nc of the group, child l % nc), so that a small substream
+   fills one operation instead of nc nearly empty ones; the same box formula, so each
+   ray's hits and entry distances are those filter_group computes. The group's ray data
+   (lanes = rays) is permuted to the pairs, the node's plane arrays to their children. */
+static inline void filter_pairs(const wnode *nd, int nc, int m, vint idx, const box_ray *g,
+                                child_streams o, box_mode mode, int any)
+{
+    const vint iota = viota();
+    const int np = m * nc;
+    /* (l + 1/2) / nc in float is at least 1/(2 nc) from an integer, far beyond the
+       rounding; idle lanes repeat pair 0 */
+    vint ray = __builtin_convertvector((__builtin_convertvector(iota, vfloat) + 0.5f) *
+                                           (1.0f / (float)nc), vint);
+    ray = vseli(iota < np, ray, vspliti(0));
+    const vint child = vseli(iota < np, iota - ray * nc, vspliti(0));
+    const vint pidx = vpermutei(idx, ray);
+    box_ray r = *g;
+    if (mode.robust) {
+        r.ox = vpermute(g->ox, ray); r.oy = vpermute(g->oy, ray); r.oz = vpermute(g->oz, ray);
+    } else {
+        r.oix = vpermute(g->oix, ray); r.oiy = vpermute(g->oiy, ray); r.oiz = vpermute(g->oiz, ray);
+    }
+    r.ix = vpermute(g->ix, ray); r.iy = vpermute(g->iy, ray); r.iz = vpermute(g->iz, ray);
+    r.tnear = vpermute(g->tnear, ray); r.tfar = vpermute(g->tfar, ray);
+    const box_bounds b = { vpermute(vload(nd->plane[PLANE_LO_X]), child), vpermute(vload(nd->plane[PLANE_LO_Y]), child),
+                           vpermute(vload(nd->plane[PLANE_LO_Z]), child), vpermute(vload(nd->plane[PLANE_HI_X]), child),
+                           vpermute(vload(nd->plane[PLANE_HI_Y]), child), vpermute(vload(nd->plane[PLANE_HI_Z]), child) };
+    vfloat te, tx;
+    box_slabs(&r, box_sides_signed(b, r.ix < 0.0f, r.iy < 0.0f, r.iz < 0.0f), mode, &te, &tx);
+    const unsigned hit = vle_bits(te, tx, (unsigned)((1ull << np) - 1u));
+    /* child c's lanes: c, c + nc, c + 2 nc, ... (its rays in group order) */
+    unsigned lanes_c = 0;
+    for (int k = 0; k < m; k++) lanes_c |= 1u << (k * nc);
+    for (int c = 0; c < nc; c++, lanes_c <<= 1) {
+        const unsigned h = hit & lanes_c;
+        if (!any) o.acc[c] = o.acc[c] + vkeep(h, te);
+        o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], pidx, h);
+    }
+}
+
+/* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
+   (stride >= n + RS_W), their count to cnt[c] and, for closest hit, their summed entry
+   distance to tsum[c]. A group whose rays x children fit in W lanes (a small substream,
+   or the last group of one) is tested as ray/child pairs (filter_pairs). */
+static void filter_children(const stream_ws *w, const wnode *nd, int nc, const int32_t *in,
+                            size_t n, int32_t *out, size_t stride, size_t *cnt, float *tsum,
+                            int robust, int any, rs_stats *st)
+{
+    const vint iota = viota();
+    vfloat acc[RS_W];
+    for (int c = 0; c < nc; c++) { cnt[c] = 0; acc[c] = vsplat(0.0f); }
+    for (size_t i = 0; i < n; i += RS_W) {
+        int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
+        vmask lanes = iota < m;
+        unsigned lane_bits = vmovemask(lanes);
+        vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
+        prefetch_records(w, in, i + RS_W, n); /* the next group */
+        vint i8 = rec_offsets(idx);
+        vfloat ix = vgather(w->rec + REC_IX, i8), iy = vgather(w->rec + REC_IY, i8), iz = vgather(w->rec + REC_IZ, i8);
+        vfloat tnear = vgather(w->rec + REC_TNEAR, i8), tfar = vgather(w->rec + REC_TFAR, i8);
+        vfloat ox, oy, oz, oix, oiy, oiz;
+        if (robust) {
+            ox = vgather(w->rec + REC_OX, i8); oy = vgather(w->rec + REC_OY, i8); oz = vgather(w->rec + REC_OZ, i8);
+            oix = oiy = oiz = vsplat(0.0f);
+        } else {
+            oix = vgather(w->oix, idx); oiy = vgather(w->oiy, idx); oiz = vgather(w->oiz, idx);
+            ox = oy = oz = vsplat(0.0f);
+        }
+        const box_ray g = { ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar };
+        const child_streams o = { out, stride, cnt, acc };
+        /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
+        const int nonneg = vall(tnear >= 0.0f);
+        if (m * nc <= RS_W && nc > 1) {
+            RS_FOLD_FLAG(nonneg, filter_pairs(nd, nc, m, idx, &g, o, (box_mode){ robust, B_ }, any));
+            RS_COUNT(st, box_ops, 1);
+            RS_COUNT(st, box_issued, RS_W);
+            RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
+            continue;
+        }
+        RS_FOLD_FLAG(nonneg, filter_group(nd, nc, idx, lane_bits, &g, o, (box_mode){ robust, B_ }, any));
+        RS_COUNT(st, box_ops, nc);
+        RS_COUNT(st, box_issued, (size_t)nc * RS_W);
+        RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
+    }
+    for (int c = 0; c < nc; c++) {
+        float sum = 0.0f;
+        if (!any) /* any hit orders by count: no sums */
+            for (int l = 0; l < RS_W; l++) sum += acc[c][l];
+        tsum[c] = sum;
+    }
+}
+
+#endif /* RS_TRACE_WIDE_FILTER_H */

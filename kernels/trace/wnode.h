@@ -1,0 +1,31 @@
+/* A node of the wide tree read at the kernel's width W = RS_W (the tree's arity): the
+ * layout bvh/wide.h gives for any arity, as a struct of the kernel's width. */
+#ifndef RS_TRACE_WNODE_H
+#define RS_TRACE_WNODE_H
+
+#include "scene.h"
+#include "simd.h"
+
+/* The six plane rows of a node's child boxes. */
+enum wnode_plane { PLANE_LO_X, PLANE_LO_Y, PLANE_LO_Z, PLANE_HI_X, PLANE_HI_Y, PLANE_HI_Z };
+
+typedef struct wnode {
+    float plane[6][RS_W];  /* child boxes, enum wnode_plane (RS_WN_PLANES of bvh/wide.h) */
+    uint32_t child[RS_W];  /* inner child: its node; leaf child: its first triangle */
+    uint32_t count[RS_W];  /* 0 for an inner child, else the leaf's triangles */
+} wnode;
+
+_Static_assert(sizeof(wnode) == RS_WNODE_WORDS(RS_W) * sizeof(uint32_t), "wnode is bvh/wide.h's layout");
+
+/* A child reference: inner node (count 0) or leaf triangles [first, first + count). */
+typedef struct wref {
+    uint32_t child, count;
+} wref;
+
+/* Node k of the tree of arity RS_W. */
+static inline const wnode *wnode_at(const rs_wbvh *t, uint32_t k)
+{
+    return (const wnode *)(const void *)rs_wbvh_node(t, k);
+}
+
+#endif /* RS_TRACE_WNODE_H */

@@ -1,0 +1,154 @@
+/* The workspace of one stream (stream kernels: stream.c over the binary tree, wide.c over
+ * the wide tree): its named layout, and the operations on its rays' records.
+ *
+ * Memory: one workspace per call (per thread): the rays (a 32-byte record per ray with
+ * everything a box test gathers, so a lane's gathers hit one cache line: +20 % at W = 8
+ * against pure structure of arrays, measured on conference diffuse rays; a 16-byte record
+ * with what the watertight leaf test adds, 1-2 % over three arrays and a fourth), and a pool of
+ * substreams (ray indices), allocated once with room for 4 streams and grown
+ * geometrically if a deep walk ever needs more (never per node).
+ */
+#ifndef RS_TRACE_WORKSPACE_H
+#define RS_TRACE_WORKSPACE_H
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "leaf.h"
+#include "kernels.h"
+#include "stats.h"
+
+/* A ray's box-test record (stream_ws.rec: REC_FLOATS floats per ray, one cache line for
+   every field a box test gathers), in the scaled parametrisation of ray.h. */
+enum rec_field {
+    REC_OX, REC_OY, REC_OZ, /* origin */
+    REC_TNEAR,
+    REC_IX, REC_IY, REC_IZ, /* 1 / direction */
+    REC_TFAR,               /* the segment's end: the best hit so far, -inf once any hit is found */
+    REC_FLOATS
+};
+
+/* A ray's leaf record (stream_ws.lrec: LREC_FLOATS floats per ray): what the watertight
+   test adds to the box-test record. */
+enum lrec_field {
+    LREC_SX, LREC_SY, LREC_SZ, /* shear constants */
+    LREC_AXES,                 /* kx | ky << 2 | kz << 4, an int's bits */
+    LREC_FLOATS
+};
+
+/* The workspace block: one allocation of regions, each a whole number of strides
+   (stride = capacity + RS_W floats, the padding for a last partial group), in this order:
+     region        strides       holds (per ray of the stream)
+     dx dy dz      3             scaled direction (Moller-Trumbore leaf test)
+     oix oiy oiz   3             origin * (1 / direction) (fast box test)
+     tscale        1             t_caller = t_scaled * tscale
+     ht hu hv      3             best hit so far: scaled t, u, v
+     prim          1             its triangle (int32; RS_INVALID: none)
+     rec           REC_FLOATS    box-test records, REC_FLOATS floats per ray
+     lrec          LREC_FLOATS   leaf records, LREC_FLOATS floats per ray
+     done          1/32 + 1      any hit: one bit per ray, set once it has found its hit */
+enum ws_region {
+    WS_DX = 0, WS_DY, WS_DZ, WS_OIX, WS_OIY, WS_OIZ, WS_TSCALE, WS_HT, WS_HU, WS_HV,
+    WS_PRIM,
+    WS_REC,
+    WS_LREC = WS_REC + REC_FLOATS,
+    WS_DONE = WS_LREC + LREC_FLOATS
+};
+
+/* Ray storage of one stream (scaled parametrisation, see ray.h): what the box tests and
+ * the leaves always need as one record per ray, the rest as structure of arrays. */
+typedef struct stream_ws {
+    float *dx, *dy, *dz, *oix, *oiy, *oiz;
+    float *tscale, *ht, *hu, *hv;
+    int32_t *prim;
+    float *rec;    /* per ray, one box-test record (enum rec_field) */
+    float *lrec;   /* per ray, one leaf record (enum lrec_field) */
+    float *block;  /* one allocation behind every array above (enum ws_region) */
+    int32_t *pool; /* substreams */
+    size_t pool_cap, cap;
+    uint32_t *done;  /* any-hit: bit j set once ray j has found its hit (cap bits: 8 KB for
+                        65,536 rays, so the test of a substream stays in the L1 cache where
+                        its records may not) */
+    size_t finished; /* any-hit: rays that have found their hit so far (they stay in the
+                        substreams still pending, and a kernel may drop them) */
+} stream_ws;
+
+static int ws_init(stream_ws *w, size_t cap)
+{
+    const size_t stride = cap + RS_W;
+    w->cap = cap;
+    w->block = malloc((WS_DONE * stride + stride / 32 + 1) * sizeof(float));
+    w->pool_cap = 4 * stride;
+    w->pool = malloc(w->pool_cap * sizeof(int32_t));
+    if (!w->block || !w->pool) return -1;
+    float **f[WS_PRIM] = { &w->dx, &w->dy, &w->dz, &w->oix, &w->oiy, &w->oiz,
+                           &w->tscale, &w->ht, &w->hu, &w->hv };
+    for (int k = 0; k < WS_PRIM; k++) *f[k] = w->block + (size_t)k * stride;
+    w->prim = (int32_t *)(w->block + WS_PRIM * stride);
+    w->rec = w->block + WS_REC * stride;
+    w->lrec = w->block + WS_LREC * stride;
+    w->done = (uint32_t *)(w->block + WS_DONE * stride);
+    return 0;
+}
+
+/* The field of ray j's box-test record. */
+static inline float *ws_rec(const stream_ws *w, int32_t j, enum rec_field f)
+{
+    return w->rec + REC_FLOATS * (size_t)j + f;
+}
+
+/* Lane offsets of rays idx into the box-test records (for vgather(w->rec + field, ...)). */
+static inline vint rec_offsets(vint idx) { return idx * REC_FLOATS; }
+
+/* Lane offsets of rays idx into the leaf records. */
+static inline vint lrec_offsets(vint idx) { return idx * LREC_FLOATS; }
+
+static void ws_free(stream_ws *w)
+{
+    free(w->block);
+    free(w->pool);
+}
+
+/* Any hit: ray j has found its hit. */
+static inline void ws_finish(stream_ws *w, int32_t j)
+{
+    w->done[(uint32_t)j >> 5] |= 1u << ((uint32_t)j & 31u);
+    w->finished++;
+}
+
+/* Makes room for need more pool entries (plus slack) above top. */
+static int pool_reserve(stream_ws *w, size_t top, size_t need)
+{
+    if (top + need + RS_W <= w->pool_cap) return 0;
+    size_t c = w->pool_cap;
+    while (top + need + RS_W > c) c *= 2;
+    int32_t *p = realloc(w->pool, c * sizeof(int32_t));
+    if (!p) return -1;
+    w->pool = p;
+    w->pool_cap = c;
+    return 0;
+}
+
+/* Asks for the box-test records of rays in[i..min(i + RS_W, n)) ahead of their gathers
+   (the substreams are sparse over the stream's records, which fill the L2 cache at the
+   default stream size, so the gathers of a group otherwise wait on memory). */
+static inline void prefetch_records(const stream_ws *w, const int32_t *in, size_t i, size_t n)
+{
+    const size_t e = i + RS_W < n ? i + RS_W : n;
+    for (; i < e; i++) __builtin_prefetch(ws_rec(w, in[i], REC_OX));
+}
+
+/* Ray j's new closest hit (scaled t, u, v, primitive): its tfar becomes t, or -inf for any
+   hit (the ray is then finished). */
+static inline void ws_set_hit(stream_ws *w, int32_t j, int any, float t, float u, float v,
+                              int32_t prim)
+{
+    *ws_rec(w, j, REC_TFAR) = any ? -__builtin_inff() : t;
+    if (any) ws_finish(w, j);
+    w->ht[j] = t;
+    w->hu[j] = u;
+    w->hv[j] = v;
+    w->prim[j] = prim;
+}
+
+#endif /* RS_TRACE_WORKSPACE_H */
