@@ -90,7 +90,16 @@ typedef struct job {
     size_t n;
     rs_hit *h;
     embree_call call;
+    int plain; /* Embree: the rays are fit to be handed over as they are (checked once) */
 } job;
+
+/* A job on n rays, with the rays' fitness for the plain Embree call checked once, before
+   any timing. */
+static job make_job(const tracer *t, const variant *v, const rs_rays *r, size_t n, rs_hit *h, embree_call call)
+{
+    job j = { t, v, r, n, h, call, v->embree && embree_plain_first_unfit(r, n) == n };
+    return j;
+}
 
 static void run(void *p)
 {
@@ -98,7 +107,7 @@ static void run(void *p)
     if (j->v->embree) {
         const embree_ref *e = j->t->e[j->v->robust_embree];
         /* as users call it; rays it must not be handed go through the validated path */
-        if (embree_plain_first_unfit(j->r, j->n) == j->n) embree_plain_trace(e, j->r, j->n, j->h, 0, j->call, 2, 0);
+        if (j->plain) embree_plain_trace(e, j->r, j->n, j->h, 0, j->call, 2, 0);
         else embree_ref_trace(e, j->r, j->n, j->h, 0, EMBREE_1, 2);
         return;
     }
@@ -123,7 +132,7 @@ static void count_holes(const scene_data *sd, const ray_buffer *rb, size_t out[N
     rs_rays rr = ray_buffer_view(rb);
     rs_hit *h = malloc((rb->count ? rb->count : 1) * sizeof *h);
     for (size_t v = 0; v < NV; v++) {
-        job j = { &t, &variants[v], &rr, rb->count, h, EMBREE_1 };
+        job j = make_job(&t, &variants[v], &rr, rb->count, h, EMBREE_1);
         run(&j);
         out[v] = 0;
         for (size_t i = 0; i < rb->count; i++) out[v] += h[i].prim == RS_INVALID;
@@ -212,6 +221,11 @@ int main(int argc, char **argv)
     FILE *csv = fopen(argv[1], "w"), *hcsv = fopen(argv[2], "w");
     if (!csv || !hcsv) { perror(argv[1]); return 2; }
     int K = atoi(argv[3]), res = atoi(argv[5]), runs = atoi(argv[6]);
+    /* the UV sphere's rays are kept by the true sphere's inside test (hardcases.h), which is
+       the polyhedron's only while its dihedral angles stay below the rays' 10-degree
+       minimum: K >= 48 (at K = 16, 7 of 10,000 exact vertex rays skimmed between sphere
+       and polyhedron and missed for every variant) */
+    if (K < 48) { fprintf(stderr, "%s: SPHERE_K must be at least 48 (got %d)\n", argv[0], K); return 2; }
     size_t nrays = (size_t)atoll(argv[4]);
     size_t holes[NCASE][NOFF][NV], rays[NCASE][NOFF];
     memset(holes, 0, sizeof holes);
@@ -256,7 +270,7 @@ int main(int argc, char **argv)
     for (size_t v = 0; v < NV; v++) {
         /* Embree's timed call on bounce rays: the 16-wide incoherent packets (its best
            incoherent call here with 1M, within noise: REFERENCES.md) */
-        job j = { &t, &variants[v], &rr, n, h, EMBREE_16 };
+        job j = make_job(&t, &variants[v], &rr, n, h, EMBREE_16);
         timing tm = time_runs(run, &j, runs);
         size_t clear = 0, wrong = 0, nr = 0, self = 0, self0 = 0;
         for (size_t i = 0; i < n; i++) {
@@ -266,7 +280,7 @@ int main(int argc, char **argv)
             if (h[i].prim != er[i].prim) { wrong++; continue; }
             rel[nr++] = fabs((double)h[i].t - er[i].t) / er[i].t;
         }
-        job j0 = { &t, &variants[v], &rr0, n, h, EMBREE_16 };
+        job j0 = make_job(&t, &variants[v], &rr0, n, h, EMBREE_16);
         run(&j0);
         for (size_t i = 0; i < n; i++) self0 += h[i].prim == src[i];
         qsort(rel, nr, sizeof *rel, cmpd);

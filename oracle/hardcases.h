@@ -49,7 +49,11 @@ typedef struct hard_aim_opts {
    at a point of one of its edges (the others, the point rounded to float), from outside,
    at least 10 degrees away from grazing the triangle, and going on into the solid (checked
    with inside at a short distance past the point), so every one must hit: a miss is a
-   hole. center is a point inside the mesh, used to orient the triangles' normals. */
+   hole. center is a point inside the mesh, used to orient the triangles' normals. The
+   inside test decides what "into the solid" means: solid_inside_convex is the mesh's own;
+   solid_inside's sphere is a UV sphere's only while the mesh's dihedral angles stay below
+   the rays' 10-degree minimum (K >= 48), else a ray may skim between the two and miss
+   legitimately. */
 void hard_aim_rays(const scene_data *sd, const double center[3], solid_inside_fn inside,
                    const void *ctx, size_t n, uint64_t seed, ray_buffer *out);
 /* The same with chosen kinds of rays (hard_aim_rays: vertex share 0.5, 10..90 degrees,
