@@ -1,7 +1,7 @@
 /* rsbench-error: speed against error. For each raysift variant (watertight or
  * Moller-Trumbore test x robust or fast box test; wide kernel at the default width) and for
  * Embree (default and robust scenes, called plainly through the yardstick):
- *   - holes per million rays that must hit a closed mesh (tests/hardcases.c), by kind:
+ *   - holes per million rays that must hit a closed mesh (oracle/hardcases.c), by kind:
  *       vertex near: exactly through a shared vertex (origin + 1 * direction is the vertex,
  *         in float), the origin 4 triangle sizes away; on a UV sphere (poles: K triangles
  *         meet) and a bipyramid (apexes: K triangles meet), half the rays each;
@@ -18,7 +18,7 @@
  *     triangle's size);
  *   - on the diffuse bounce rays of a scene: wrong primitives on clear interior hits and
  *     the relative t error |t - t*| / t* (p50, p99, max) against the double-precision
- *     reference (tests/exact_ref.c); self-hits (the source triangle hit again) of the
+ *     reference (oracle/exact_ref.c); self-hits (the source triangle hit again) of the
  *     renderer's offset bounce rays and of the same rays started on the surface without
  *     an offset (the origin projected onto the source triangle's plane);
  *   - throughput on those offset bounce rays (2 threads, median of runs).
