@@ -8,6 +8,9 @@ PREFIX  ?= /usr/local
 DESTDIR ?=
 SAN     ?=
 
+# Parallel jobs of the builds the test and bench targets run (all cores by default).
+JOBS    ?= $(shell nproc 2>/dev/null || echo 2)
+
 ifeq ($(CC),cc)
 CC := gcc
 endif
@@ -134,7 +137,7 @@ $(BUILD)/tests/header_cxx: tests/header_cxx.cpp $(BUILD)/libraysift.a
 # The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
 # subset under AddressSanitizer + UndefinedBehaviorSanitizer.
 test: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory bench QUICK=1
@@ -148,7 +151,7 @@ TEST_FUZZ_SECONDS ?= 30
 # AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).
 PORTABLE_TESTS := test_filter_stats test_scalar test_kernels
 test-portable:
-	@$(MAKE) --no-print-directory BUILD=build-portable ARCH=x86-64 OPT=-O2 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
+	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-portable ARCH=x86-64 OPT=-O2 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
 	RAYSIFT_FAST=1 RAYSIFT=$(abspath build-portable/raysift) prove --exec '' $(PORTABLE_TESTS:%=build-portable/tests/%)
 
 test-unit: all
@@ -162,13 +165,13 @@ check: all
 	$(BUILD)/tests/example_embed
 
 test-asan:
-	@$(MAKE) --no-print-directory BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" all
+	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" all
 	RAYSIFT_FAST=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  RAYSIFT=$(abspath build-asan/raysift) prove --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
 
 bench:
 	@sh tools/deps.sh
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@sh bench/run.sh $(BUILD) $(if $(QUICK),quick,full)
 
 include tests/fuzz/fuzz.mk

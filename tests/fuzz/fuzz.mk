@@ -20,7 +20,7 @@ FUZZ_DOBJ    := $(patsubst driver/%.c,$(FUZZ_DIR)/drv/%.o,driver/scene_data.c dr
 
 .PHONY: fuzz-objects
 fuzz-objects:
-	@$(MAKE) --no-print-directory $(FUZZ_VARS) $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ)
+	@$(MAKE) --no-print-directory -j$(JOBS) $(FUZZ_VARS) $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ)
 $(FUZZ_DIR)/%: tests/fuzz/%.c fuzz-objects
 	$(FUZZ_CXX) $(DEPFLAGS) -g -O1 -march=$(ARCH) -Wall -Wextra $(FUZZ_SAN) -fsanitize=fuzzer -x c -std=c11 \
 	  -D_GNU_SOURCE -Iinclude -Idriver $< -x none $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ) -ltinygltf -lm -lpthread -o $@
@@ -29,6 +29,6 @@ $(FUZZ_DIR)/%: tests/fuzz/%.c fuzz-objects
 fuzz-deps:
 	@sh tools/deps.sh fuzz
 fuzz: fuzz-deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory $(FUZZ_TARGETS:%=$(FUZZ_DIR)/%)
 	@sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(BUILD)/raysift $(FUZZ_TARGETS)
