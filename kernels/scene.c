@@ -1,5 +1,5 @@
 /* Scene construction: validates the caller's triangles, builds the BVH, and stores the
- * kept triangles in leaf order (9 floats each) so that a leaf's triangles are adjacent. */
+ * kept triangles in leaf order, each leaf's as one structure-of-arrays block (scene.h). */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "clock.h"
 #include "scene.h"
@@ -106,18 +106,24 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     if (rc != 0) { free(kept); rs_scene_destroy(s); return RS_ERR_NO_MEMORY; }
 
     s->tri_count = m;
-    s->tri_verts = m ? malloc(9 * m * sizeof(float)) : NULL;
+    s->tri = m ? calloc(9 * m + RS_TRI_PAD, sizeof(float)) : NULL;
     s->tri_prim = m ? malloc(m * sizeof(uint32_t)) : NULL;
-    if (m && (!s->tri_verts || !s->tri_prim)) {
+    if (m && (!s->tri || !s->tri_prim)) {
         free(kept); rs_bvh_free(&bvh); rs_scene_destroy(s);
         return RS_ERR_NO_MEMORY;
     }
-    for (size_t i = 0; i < m; i++) {
-        uint32_t prim = kept[bvh.order[i]];
-        s->tri_prim[i] = prim;
-        for (int j = 0; j < 3; j++) {
-            size_t vi = mesh->indices ? mesh->indices[3 * (size_t)prim + j] : 3 * (size_t)prim + j;
-            memcpy(&s->tri_verts[9 * i + 3 * j], mesh->positions + 3 * vi, 3 * sizeof(float));
+    /* each leaf's triangles as one structure-of-arrays block (scene.h) */
+    for (size_t ni = 0; ni < bvh.node_count; ni++) {
+        const rs_node *nd = &bvh.nodes[ni];
+        for (uint32_t l = 0; l < nd->count; l++) {
+            size_t i = (size_t)nd->index + l;
+            uint32_t prim = kept[bvh.order[i]];
+            s->tri_prim[i] = prim;
+            float *b = s->tri + 9 * (size_t)nd->index + l;
+            for (int j = 0; j < 3; j++) {
+                size_t vi = mesh->indices ? mesh->indices[3 * (size_t)prim + j] : 3 * (size_t)prim + j;
+                for (int k = 0; k < 3; k++) b[(size_t)(3 * j + k) * nd->count] = mesh->positions[3 * vi + (size_t)k];
+            }
         }
     }
     free(kept);
@@ -138,10 +144,9 @@ void rs_scene_destroy(rs_scene *s)
 {
     if (!s) return;
     free(s->nodes);
-    free(s->tri_verts);
+    free(s->tri);
     free(s->tri_prim);
     for (int k = 0; k < 3; k++) rs_wbvh_free(&s->wide[k]);
-    free(s->tri_soa);
     pthread_mutex_destroy(&s->wide_lock);
     free(s);
 }

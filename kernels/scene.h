@@ -12,7 +12,7 @@
 struct rs_scene {
     rs_node *nodes;      /* BVH, nodes[0] the root; NULL when no triangle was kept */
     size_t node_count;
-    float *tri_verts;    /* 9 floats per triangle (v0 v1 v2), in leaf order */
+    float *tri;          /* the triangles, once, in the layout every kernel reads (below) */
     uint32_t *tri_prim;  /* caller's triangle index of each leaf-ordered triangle */
     size_t tri_count;    /* triangles kept in the BVH */
     rs_scene_info info;
@@ -20,12 +20,24 @@ struct rs_scene {
     pthread_mutex_t wide_lock;
     rs_wbvh wide[3];
     int wide_state[3]; /* 0 not built, 1 built, -1 out of memory (read under wide_lock) */
-    /* the triangles again, each leaf's as structure of arrays: a leaf of c triangles from
-       index i holds at tri_soa + 9i the c values of v0.x, then the c values of v0.y, ...,
-       v2.z (so one leaf is one contiguous block); padded with 16 zeros; built with the
-       first wide tree */
-    float *tri_soa;
 };
+
+/* Triangle layout (s->tri): leaf-ordered, each leaf's triangles as structure of arrays. A
+   leaf of c triangles from leaf-ordered index f is the contiguous block of 9c floats at
+   tri + 9f: the c values of v0.x, then the c values of v0.y, ..., then of v2.z; so
+   coordinate a (0..8: v0.xyz, v1.xyz, v2.xyz) of the leaf's triangle l is
+   tri[9f + a*c + l]. The array is padded with 16 zeros, so a W-wide load from any leaf
+   stays inside it. One layout for every kernel: a leaf is one block of 36c bytes for a
+   prefetch, W triangles of a leaf are W-wide loads for the single-ray phase, and a
+   triangle is 9 loads (or gathers) with stride c for everyone else. */
+#define RS_TRI_PAD 16
+
+/* Coordinates of triangle l of the leaf (first, count), in the order v0.xyz v1.xyz v2.xyz. */
+static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count, uint32_t l, float p[9])
+{
+    const float *b = s->tri + 9 * (size_t)first + l;
+    for (int a = 0; a < 9; a++) p[a] = b[(size_t)a * count];
+}
 
 /* The scene's tree of arity n (4, 8 or 16), collapsed from the binary tree on first use
    (thread-safe); NULL if it could not be built (memory) or the scene is empty. */

@@ -47,7 +47,9 @@ static int check_tree(const rs_scene *s, unsigned max_leaf, const char *name)
             for (uint32_t k = n->index; good && k < n->index + n->count; k++) {
                 good &= !seen[k];
                 seen[k] = 1;
-                for (int j = 0; j < 3; j++) good &= inside(&s->tri_verts[9 * (size_t)k + 3 * j], n);
+                float p[9];
+                rs_tri_load(s, n->index, n->count, k - n->index, p);
+                for (int j = 0; j < 3; j++) good &= inside(&p[3 * j], n);
             }
         } else {
             good &= n->index + 1 < s->node_count && n->axis < 3;

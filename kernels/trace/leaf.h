@@ -26,7 +26,8 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
     vmask hitany = lanes & vnot(lanes);
     for (uint32_t k = first; k < first + count; k++) {
         vfloat t = vsplat(0.0f), u = t, v = t;
-        const float *p = &s->tri_verts[9 * (size_t)k];
+        float p[9];
+        rs_tri_load(s, first, count, k - first, p);
         vmask h;
         if (perm) {
             vfloat q[9];

@@ -34,7 +34,7 @@ static inline int leaf_pairs(size_t n, uint32_t count, int mt)
 }
 
 /* One operation of m <= RS_W ray/triangle pairs, lane l: ray idx[l] against the
-   leaf-ordered triangle tri[l] (lanes past m repeat a valid pair and are ignored). The
+   leaf-ordered triangle tri[l], triangle lc[l] & 255 of a leaf of lc[l] >> 8 (lanes past m repeat a valid pair and are ignored). The
    pairs are resolved in lane order against each ray's tfar so far, so that a ray with
    several pairs gets the record the one-triangle-at-a-time loop gives when its pairs are
    in that loop's order: the test's t, u, v do not depend on tfar, and a hit replaces the
@@ -42,14 +42,17 @@ static inline int leaf_pairs(size_t n, uint32_t count, int mt)
    that hits, since it sets tfar to -inf). Triangles from the kernel's prefetches (the
    leaf's structure-of-arrays block with lane permutes instead was slower, and so was
    holding a leaf's floats in registers: docs/performance.md). */
-static inline void pairs_op(stream_ws *w, const rs_scene *s, vint idx, vint tri, int m, int any,
+static inline void pairs_op(stream_ws *w, const rs_scene *s, vint idx, vint tri, vint lc, int m, int any,
                             rs_stats *st)
 {
     vray r;
     const vfloat tf = gather_leaf_rays(w, idx, 0, &r);
     vfloat p[9];
-    const vint t9 = tri * 9;
-    for (int c = 0; c < 9; c++) p[c] = vgather(s->tri_verts + c, t9);
+    /* triangle tri = f + l of a leaf (f, c), lc = l | c << 8: coordinate a at 9f + a c + l
+       (scene.h) */
+    const vint l = lc & 255, c = lc >> 8;
+    const vint base = tri * 9 - l * 8;
+    for (int a = 0; a < 9; a++) p[a] = vgather(s->tri, base + c * a);
     vfloat t = vsplat(0.0f), u = t, v = t;
     unsigned bits = vmovemask(tri_watertight_v(&r, tf, p, &t, &u, &v)) & (unsigned)((1ull << m) - 1u);
     RS_COUNT(st, tri_ops, 1);
@@ -82,39 +85,43 @@ static void intersect_leaf_pairs(stream_ws *w, const rs_scene *s, uint32_t first
     which = vseli(used, which, vspliti(0));
     const vint tri = vseli(used, iota - which * (int32_t)count, vspliti(0)) + (int32_t)first;
     /* the pool has RS_W entries of room past every substream; lanes past n are not used */
-    pairs_op(w, s, vpermutei(vloadi(in), which), tri, np, any, st);
+    const vint lc = (tri - (int32_t)first) | (int32_t)(count << 8);
+    pairs_op(w, s, vpermutei(vloadi(in), which), tri, lc, np, any, st);
 }
 
 /* Most ray/triangle pairs one batch of consecutive leaf visits gathers (intersect_pairs). */
 #define RS_PAIR_BATCH (4 * RS_W)
 
-/* The watertight test of np ray/triangle pairs (ray pe[k], leaf-ordered triangle pt[k]),
-   RS_W per operation, where pe and pt have RS_W entries of room past np: the pairs of
+/* The watertight test of np ray/triangle pairs (ray pe[k], leaf-ordered triangle pt[k],
+   its place in its leaf and the leaf's count pl[k] = l | count << 8), RS_W per operation,
+   where pe, pt and pl have RS_W entries of room past np: the pairs of
    several small leaf visits, listed visit by visit, each visit's rays in order with each
    ray's triangles in leaf order, so that every ray meets its triangles in the order the
    visits one by one would test them. An operation tests its pairs against the tfar the
    operations before it left (pairs_op), so every record is the same as there. */
 static inline void intersect_pairs(stream_ws *w, const rs_scene *s, const int32_t *pe,
-                                   const int32_t *pt, size_t np, int any, rs_stats *st)
+                                   const int32_t *pt, const int32_t *pl, size_t np, int any, rs_stats *st)
 {
     const vint iota = viota();
     for (size_t c0 = 0; c0 < np; c0 += RS_W) {
         const int m = np - c0 < (size_t)RS_W ? (int)(np - c0) : RS_W;
         const vmask used = iota < m;
         pairs_op(w, s, vseli(used, vloadi(pe + c0), vspliti(pe[c0])),
-                 vseli(used, vloadi(pt + c0), vspliti(pt[c0])), m, any, st);
+                 vseli(used, vloadi(pt + c0), vspliti(pt[c0])), vseli(used, vloadi(pl + c0), vspliti(pl[c0])),
+                 m, any, st);
     }
 }
 
-/* Appends the pairs of n rays in[0..n) with the count triangles from first to pe, pt
+/* Appends the pairs of n rays in[0..n) with the count triangles from first to pe, pt, pl
    (ray-major, triangles in leaf order); returns the new number of pairs. */
-static inline size_t append_pairs(int32_t *pe, int32_t *pt, size_t np, const int32_t *in, size_t n,
-                                  uint32_t first, uint32_t count)
+static inline size_t append_pairs(int32_t *pe, int32_t *pt, int32_t *pl, size_t np, const int32_t *in,
+                                  size_t n, uint32_t first, uint32_t count)
 {
     for (size_t i = 0; i < n; i++)
         for (uint32_t k = 0; k < count; k++) {
             pe[np] = in[i];
             pt[np] = (int32_t)(first + k);
+            pl[np] = (int32_t)(k | count << 8);
             np++;
         }
     return np;

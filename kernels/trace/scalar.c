@@ -45,9 +45,10 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
         RS_COUNT(st, nodes_active, 1);
         if (n->count > 0) {
             for (uint32_t k = n->index; k < n->index + n->count; k++) {
-                float t = 0.0f, u = 0.0f, v = 0.0f;
+                float t = 0.0f, u = 0.0f, v = 0.0f, p[9];
+                rs_tri_load(s, n->index, n->count, k - n->index, p);
                 RS_COUNT(st, tri_ops, 1); RS_COUNT(st, tri_issued, 1); RS_COUNT(st, tri_active, 1);
-                if (isect(&r, tfar, &s->tri_verts[9 * (size_t)k], mt, &t, &u, &v)) {
+                if (isect(&r, tfar, p, mt, &t, &u, &v)) {
                     tfar = t; hu = u; hv = v;
                     best = s->tri_prim[k];
                     if (any) goto done;

@@ -35,7 +35,7 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
         p = (const char *)wnode_at(t, r.child);
         bytes = sizeof(wnode);
     } else {
-        p = (const char *)(s->tri_verts + 9 * (size_t)r.child);
+        p = (const char *)(s->tri + 9 * (size_t)r.child);
         bytes = 36 * (size_t)r.count;
         __builtin_prefetch(s->tri_prim + r.child); /* read for every hit */
     }
@@ -145,15 +145,15 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                    first, and their pairs cannot hit (tfar is -inf) */
                 const size_t np0 = v.len * v.ref.count;
                 if (!mt && joins_batch(&v, 0, 0) && sp > 0 && joins_batch(&stack[sp - 1], np0, single_below)) {
-                    int32_t pe[RS_PAIR_BATCH + RS_W], pt[RS_PAIR_BATCH + RS_W];
-                    size_t np = append_pairs(pe, pt, 0, in, v.len, v.ref.child, v.ref.count);
+                    int32_t pe[RS_PAIR_BATCH + RS_W], pt[RS_PAIR_BATCH + RS_W], pl[RS_PAIR_BATCH + RS_W];
+                    size_t np = append_pairs(pe, pt, pl, 0, in, v.len, v.ref.child, v.ref.count);
                     while (sp > 0 && joins_batch(&stack[sp - 1], np, single_below)) {
                         const visit u = stack[--sp];
                         RS_COUNT(st, nodes_active, u.len);
-                        np = append_pairs(pe, pt, np, w->pool + u.off, u.len, u.ref.child, u.ref.count);
+                        np = append_pairs(pe, pt, pl, np, w->pool + u.off, u.len, u.ref.child, u.ref.count);
                     }
                     if (sp > 0) prefetch_ref(s, t, stack[sp - 1].ref);
-                    intersect_pairs(w, s, pe, pt, np, any, st);
+                    intersect_pairs(w, s, pe, pt, pl, np, any, st);
                     continue;
                 }
                 intersect_leaf(w, s, v.ref.child, v.ref.count, in, v.len, mt, any, st);

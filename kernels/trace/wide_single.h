@@ -84,7 +84,7 @@ static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int 
         vmask lanes = iota < (int32_t)m;
         /* lanes past the leaf read the block's next values (the array is padded) and are
            masked off */
-        const float *base = s->tri_soa + 9 * (size_t)leaf.child + b;
+        const float *base = s->tri + 9 * (size_t)leaf.child + b;
         vfloat p[9];
         for (int v = 0; v < 3; v++)
             for (int a = 0; a < 3; a++)
