@@ -10,6 +10,9 @@ typedef struct timing {
     int runs;
 } timing;
 
+/* Summary of n measured durations s[0..n) (sorted in place). */
+timing timing_of(double *s, int n);
+
 /* Runs fn(ctx) once to warm up, then runs times and summarises. */
 timing time_runs(void (*fn)(void *), void *ctx, int runs);
 

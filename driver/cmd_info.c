@@ -6,26 +6,40 @@
 
 static void usage(void)
 {
-    printf("usage: raysift info SCENE [--threads N] [--leaf N]\n"
+    printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W]\n"
            "\n"
            "Loads SCENE (a .glb/.gltf file, a manifest name, or proc:SPEC), builds its BVH and\n"
            "prints triangle counts (kept, dropped, degenerate), the bounding box, memory of the\n"
-           "scene and the BVH (bytes per triangle), BVH statistics and the build time.\n"
+           "scene and the BVH (bytes per triangle), BVH statistics and the build time; then\n"
+           "builds what kernel K at width W needs on its first call (the wide tree, for the\n"
+           "wide kernels: rs_scene_prepare) and prints what the scene holds once it is ready\n"
+           "to be traced by it, and the time until then.\n"
            "\n"
            "  --threads N   BVH build threads, 1..256 (default 2)\n"
-           "  --leaf N      largest BVH leaf, 1..255 (default 4)\n");
+           "  --leaf N      largest BVH leaf, 1..255 (default 4)\n"
+           "  --kernel K    scalar|stream|packet|wide|wide-packet (default wide, the library's default)\n"
+           "  --width W     4, 8 or 16 (default: the library's, 16 where built for AVX-512, else 8)\n");
 }
 
 int cmd_info(int argc, char **argv)
 {
     const char *scene = NULL;
     unsigned threads = 2, leaf = 4;
+    rs_options to;
+    rs_options_default(&to);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--leaf")) leaf = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 255);
-        else if (a[0] == '-' && a[1] == '-') cli_fail("info", "unknown option '%s' (see 'raysift info --help')", a);
+        else if (!strcmp(a, "--kernel")) {
+            const cli_kernel *k = cli_kernel_parse("info", cli_value("info", argc, argv, &i), 0);
+            if (k->lib < 0) cli_fail("info", "--kernel %s: info describes the library's kernels", k->name);
+            to.kernel = (rs_kernel)k->lib;
+        } else if (!strcmp(a, "--width")) {
+            to.width = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 4, 16);
+            if (to.width != 4 && to.width != 8 && to.width != 16) cli_fail("info", "--width expects 4, 8 or 16");
+        } else if (a[0] == '-' && a[1] == '-') cli_fail("info", "unknown option '%s' (see 'raysift info --help')", a);
         else if (scene) cli_fail("info", "more than one scene given ('%s' and '%s')", scene, a);
         else scene = a;
     }
@@ -64,6 +78,18 @@ int cmd_info(int argc, char **argv)
     printf("bvh depth:        %u\n", in.max_depth);
     printf("bvh sah cost:     %.2f\n", in.sah_cost);
     printf("bvh build:        %.3f s (%u threads)\n", in.build_seconds, threads);
+    st = rs_scene_prepare(s, &to);
+    if (st != RS_OK) cli_fail("info", "%s: cannot prepare the scene: %s", scene, rs_status_string(st));
+    rs_scene_get_info(s, &in);
+    printf("wide trees:       %zu bytes (%.1f bytes/triangle), built in %.3f s\n", in.wide_bytes,
+           in.wide_bytes * per, in.wide_seconds);
+    printf("ready (%s W=%u): %zu bytes held (%.1f bytes/triangle), %.3f s from the start of the build\n",
+           to.kernel == RS_KERNEL_SCALAR ? "scalar" : to.kernel == RS_KERNEL_STREAM ? "stream" :
+           to.kernel == RS_KERNEL_PACKET ? "packet" : to.kernel == RS_KERNEL_WIDE ? "wide" : "wide-packet",
+           to.width, in.held_bytes, in.held_bytes * per, in.build_seconds + in.wide_seconds);
+    printf("trace workspace:  %zu bytes per ray in flight, per thread (stream and wide kernels: a\n"
+           "                  stream of up to stream_size rays per thread, freed by each call)\n",
+           in.workspace_bytes_per_ray);
     if (sd.has_camera)
         printf("camera:           eye (%g, %g, %g) at (%g, %g, %g) up (%g, %g, %g) fovy %g\n",
                sd.cam.eye[0], sd.cam.eye[1], sd.cam.eye[2], sd.cam.at[0], sd.cam.at[1], sd.cam.at[2],

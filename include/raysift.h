@@ -97,14 +97,29 @@ typedef struct rs_scene_info {
     size_t degenerate;          /* kept but zero-area (exactly collinear in float): never hit */
     float bounds_min[3], bounds_max[3]; /* of the kept triangles; min > max when none */
     size_t scene_bytes;         /* triangle storage */
-    size_t bvh_bytes;           /* BVH nodes and primitive references */
+    size_t bvh_bytes;           /* binary BVH nodes (held while a binary kernel may need them:
+                                   see held_bytes) */
     size_t nodes, leaves;       /* BVH node count, leaf count */
     unsigned max_depth;         /* deepest leaf (root = 0) */
     double sah_cost;            /* SAH cost of the tree, root area normalised */
     double build_seconds;       /* wall time of the BVH build */
+    /* Since 0.2 (fields are only ever added here, at the end). A scene holds what the
+       kernels that ran need (docs/design.md): the wide tree of a width is collapsed on the
+       first call of a wide kernel at it (or by rs_scene_prepare); the binary tree is then
+       dropped if no binary kernel has asked for it, and rebuilt, identical, on the first
+       call of one. All of it is counted as it happens: */
+    size_t wide_bytes;          /* the wide trees built so far (one per width a wide kernel ran at) */
+    double wide_seconds;        /* wall time spent building them */
+    double rebuild_seconds;     /* wall time spent rebuilding the binary tree after a drop */
+    size_t held_bytes;          /* everything the scene holds now: triangles and their indices,
+                                   the binary tree if held, every wide tree (the rs_scene struct
+                                   itself aside) */
+    size_t workspace_bytes_per_ray; /* stream and wide kernels: workspace per ray in flight, per
+                                   thread (a stream of stream_size rays per thread at a time),
+                                   allocated by each call and freed before it returns */
 } rs_scene_info;
 
-/* Fills *info (all zero for a NULL scene). */
+/* Fills *info (all zero for a NULL scene). Thread-safe. */
 RS_API void rs_scene_get_info(const rs_scene *scene, rs_scene_info *info);
 
 /* A stream of n rays, structure of arrays. Ray i is org + t*dir for tnear < t <= tfar.
@@ -186,7 +201,10 @@ RS_API void rs_options_default(rs_options *opt);
    A hit record gives the nearest t among tnear < t <= tfar; ties between triangles at the
    same t return one of them. Invalid rays and misses write the miss record. Thread-safe.
    Returns RS_ERR_ARGUMENT (writing nothing) if scene, rays, a ray array or hits is NULL,
-   or if the options name an unknown kernel, test or width. */
+   or if the options name an unknown kernel, test or width. The first call of a kernel may
+   build its tree (rs_scene_prepare); a wide kernel whose tree cannot be built (memory) runs
+   as the binary kernel of its family (wide: stream, wide packet: packet), which gives the
+   same answers; RS_ERR_NO_MEMORY (writing nothing) if no tree can be had. */
 RS_API rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
                            const rs_options *opt);
 
@@ -195,6 +213,13 @@ RS_API rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, si
    t, u, v are that triangle's. Hit/miss always agrees with rs_trace_closest. */
 RS_API rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt);
+
+/* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
+   hold yet (the wide tree of the width, for the wide kernels), which the first such trace
+   call would otherwise build; counted in rs_scene_info. Thread-safe. Returns RS_OK,
+   RS_ERR_ARGUMENT (NULL scene, or options naming an unknown kernel, test or width) or
+   RS_ERR_NO_MEMORY (then the trace calls fall back as documented at rs_trace_closest). */
+RS_API rs_status rs_scene_prepare(const rs_scene *scene, const rs_options *opt);
 
 #ifdef __cplusplus
 }

@@ -54,6 +54,42 @@ static void add_stats(rs_stats *to, const rs_stats *from)
     }
 }
 
+/* The caller's options (NULL: defaults) into *o and the kernel set they name into *ks;
+   RS_ERR_ARGUMENT if they name an unknown kernel, test or width. */
+static rs_status resolve(const rs_options *opt, rs_options *o, const kernel_set **ks)
+{
+    rs_options_default(o);
+    if (opt) *o = *opt;
+    if ((o->isect != RS_ISECT_WATERTIGHT && o->isect != RS_ISECT_MOLLER_TRUMBORE) ||
+        (o->width != 4 && o->width != 8 && o->width != 16))
+        return RS_ERR_ARGUMENT;
+    const char *kind;
+    switch (o->kernel) {
+    case RS_KERNEL_SCALAR: kind = "scalar"; break;
+    case RS_KERNEL_STREAM: kind = "stream"; break;
+    case RS_KERNEL_PACKET: kind = "packet"; break;
+    case RS_KERNEL_WIDE: kind = "wide"; break;
+    case RS_KERNEL_WIDE_PACKET: kind = "wide_packet"; break;
+    default: return RS_ERR_ARGUMENT;
+    }
+    *ks = find_set(kind, o->width);
+    return *ks ? RS_OK : RS_ERR_ARGUMENT;
+}
+
+static int wide_kind(rs_kernel k) { return k == RS_KERNEL_WIDE || k == RS_KERNEL_WIDE_PACKET; }
+
+rs_status rs_scene_prepare(const rs_scene *s, const rs_options *opt)
+{
+    rs_options o;
+    const kernel_set *ks;
+    if (!s) return RS_ERR_ARGUMENT;
+    rs_status st = resolve(opt, &o, &ks);
+    if (st != RS_OK) return st;
+    if (s->tri_count == 0) return RS_OK;
+    if (wide_kind(o.kernel)) return rs_scene_wide(s, o.width) ? RS_OK : RS_ERR_NO_MEMORY;
+    return rs_scene_binary(s) ? RS_OK : RS_ERR_NO_MEMORY;
+}
+
 static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt, int any)
 {
@@ -62,22 +98,9 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
                   !rays->dir_z || !rays->tnear || !rays->tfar))
         return RS_ERR_ARGUMENT;
     rs_options o;
-    rs_options_default(&o);
-    if (opt) o = *opt;
-    if ((o.isect != RS_ISECT_WATERTIGHT && o.isect != RS_ISECT_MOLLER_TRUMBORE) ||
-        (o.width != 4 && o.width != 8 && o.width != 16))
-        return RS_ERR_ARGUMENT;
-    const char *kind;
-    switch (o.kernel) {
-    case RS_KERNEL_SCALAR: kind = "scalar"; break;
-    case RS_KERNEL_STREAM: kind = "stream"; break;
-    case RS_KERNEL_PACKET: kind = "packet"; break;
-    case RS_KERNEL_WIDE: kind = "wide"; break;
-    case RS_KERNEL_WIDE_PACKET: kind = "wide_packet"; break;
-    default: return RS_ERR_ARGUMENT;
-    }
-    const kernel_set *ks = find_set(kind, o.width);
-    if (!ks) return RS_ERR_ARGUMENT;
+    const kernel_set *ks;
+    rs_status status = resolve(opt, &o, &ks);
+    if (status != RS_OK) return status;
     /* the n rays in streams of equal size (the last up to one ray per stream shorter), as
        few as stream_size allows, their number rounded up to a multiple of the threads,
        which take whole streams: full streams and a short last one left a thread idle at
@@ -87,12 +110,16 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
     nstreams = (nstreams + nthreads - 1) / nthreads * nthreads;
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, (n + nstreams - 1) / nstreams,
-                         o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL };
+                         o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL };
     if (cfg.stream_size == 0) cfg.stream_size = 1;
-    if ((o.kernel == RS_KERNEL_WIDE || o.kernel == RS_KERNEL_WIDE_PACKET) && s->nodes) {
-        cfg.wide = rs_scene_wide(s, o.width);
-        /* no memory for the wide tree: the binary kernels give the same answers */
-        if (!cfg.wide) ks = find_set(o.kernel == RS_KERNEL_WIDE ? "stream" : "packet", o.width);
+    /* the kernel's tree, built now if this is its first call (scene_trees.c) */
+    if (s->tri_count > 0) {
+        if (wide_kind(o.kernel)) {
+            cfg.wide = rs_scene_wide(s, o.width);
+            /* no memory for the wide tree: the binary kernels give the same answers */
+            if (!cfg.wide) ks = find_set(o.kernel == RS_KERNEL_WIDE ? "stream" : "packet", o.width);
+        }
+        if (!cfg.wide && !(cfg.nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
     /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet

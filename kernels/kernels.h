@@ -30,6 +30,7 @@ typedef struct rs_trace_cfg {
     int robust;             /* Ize bounds on/off */
     size_t stream_size;     /* rays per stream (stream and wide kernels) */
     size_t single_below;    /* wide kernel: substreams smaller than this go one ray at a time */
+    const rs_node *nodes;   /* binary kernels: the binary tree (NULL: no triangle) */
     const rs_wbvh *wide;    /* wide kernels: the tree of arity W */
 } rs_trace_cfg;
 

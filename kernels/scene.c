@@ -98,6 +98,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     }
 
     rs_bvh_params bp = { o.max_leaf_size, o.bins, o.threads, o.traversal_cost };
+    s->build_params = bp;
     rs_bvh bvh;
     double t0 = rs_clock_seconds();
     int rc = rs_bvh_build(pb, m, &bp, &bvh);
@@ -130,7 +131,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     s->nodes = bvh.nodes;
     s->node_count = bvh.node_count;
     free(bvh.order);
-    info->scene_bytes = m * (9 * sizeof(float) + sizeof(uint32_t));
+    info->scene_bytes = m ? (9 * m + RS_TRI_PAD) * sizeof(float) + m * sizeof(uint32_t) : 0;
     info->bvh_bytes = bvh.node_count * sizeof(rs_node);
     info->nodes = bvh.node_count;
     info->leaves = bvh.leaves;
@@ -154,5 +155,10 @@ void rs_scene_destroy(rs_scene *s)
 void rs_scene_get_info(const rs_scene *s, rs_scene_info *info)
 {
     if (!s) { memset(info, 0, sizeof *info); return; }
+    rs_scene *w = (rs_scene *)s; /* the lock guards what the kernels build on first use */
+    pthread_mutex_lock(&w->wide_lock);
     *info = s->info;
+    info->held_bytes = info->scene_bytes + (s->nodes ? s->node_count * sizeof(rs_node) : 0) + info->wide_bytes;
+    pthread_mutex_unlock(&w->wide_lock);
+    info->workspace_bytes_per_ray = RS_WS_BYTES_PER_RAY;
 }

@@ -1,4 +1,4 @@
-/* The library's private view of a scene, shared by scene.c, scene_wide.c and every kernel
+/* The library's private view of a scene, shared by scene.c, scene_trees.c and every kernel
  * (which include it through kernels.h). */
 #ifndef RS_SCENE_H
 #define RS_SCENE_H
@@ -10,14 +10,19 @@
 #include "bvh/wide.h"
 
 struct rs_scene {
-    rs_node *nodes;      /* BVH, nodes[0] the root; NULL when no triangle was kept */
+    rs_node *nodes;      /* binary BVH, nodes[0] the root; NULL when no triangle was kept, or
+                            while dropped (scene_trees.c: kernels use rs_scene_binary) */
     size_t node_count;
     float *tri;          /* the triangles, once, in the layout every kernel reads (below) */
     uint32_t *tri_prim;  /* caller's triangle index of each leaf-ordered triangle */
     size_t tri_count;    /* triangles kept in the BVH */
     rs_scene_info info;
-    /* wide trees of arity 4, 8, 16, built on first use (rs_scene_wide) */
+    rs_bvh_params build_params; /* the binary tree's, for its rebuild (scene_trees.c) */
+    /* the trees built after rs_scene_create (scene_trees.c), under wide_lock: wide trees
+       of arity 4, 8, 16 on first use; nodes dropped (NULL) after a collapse while
+       binary_used is 0, rebuilt by rs_scene_binary */
     pthread_mutex_t wide_lock;
+    int binary_used;   /* a binary kernel has asked for the binary tree: never dropped */
     rs_wbvh wide[3];
     int wide_state[3]; /* 0 not built, 1 built, -1 out of memory (read under wide_lock) */
 };
@@ -38,6 +43,15 @@ static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count
     const float *b = s->tri + 9 * (size_t)first + l;
     for (int a = 0; a < 9; a++) p[a] = b[(size_t)a * count];
 }
+
+/* Workspace of the stream and wide kernels per ray in flight (bytes, per thread): the
+   stream's records and a substream pool of 4 entries per ray (trace/workspace.h, which
+   checks this figure against its layout; the pool grows only if a walk needs more). */
+#define RS_WS_BYTES_PER_RAY 108
+
+/* The scene's binary tree, rebuilt if it was dropped, and from now on kept (thread-safe);
+   NULL if the scene is empty or memory ran out. */
+const rs_node *rs_scene_binary(const rs_scene *s);
 
 /* The scene's tree of arity n (4, 8 or 16), collapsed from the binary tree on first use
    (thread-safe); NULL if it could not be built (memory) or the scene is empty. */

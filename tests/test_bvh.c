@@ -1,6 +1,7 @@
 /* BVH invariants (kernels/bvh.h): every kept triangle in exactly one leaf, boxes nested
  * and tight enough to contain their triangles, leaf sizes and depth within bounds; the
- * tree is identical whatever the build thread count; awkward inputs (one triangle, many
+ * tree is identical whatever the build thread count, and after a drop and rebuild
+ * (scene_trees.c); awkward inputs (one triangle, many
  * identical triangles, leaf size 1 and 255, 2 and 256 bins) build and trace correctly. */
 #include <stdio.h>
 #include <math.h>
@@ -97,6 +98,60 @@ static void check_trace(const scene_data *sd, const rs_scene *s, const char *nam
     ray_buffer_free(&rb);
 }
 
+/* The binary tree dropped after a wide collapse and rebuilt on demand (scene_trees.c):
+   dropped only while no binary kernel has asked for it, held_bytes says so, and the
+   rebuilt tree is the created one node for node, as are the wide trees collapsed from it. */
+static void check_drop(const rs_mesh *m, const rs_build_options *bo, const char *name)
+{
+    rs_scene *a = NULL, *b = NULL;
+    if (rs_scene_create(m, bo, &a) != RS_OK || rs_scene_create(m, bo, &b) != RS_OK || a->tri_count == 0) {
+        ok(0, "%s: scenes for the drop check build", name);
+        rs_scene_destroy(a);
+        rs_scene_destroy(b);
+        return;
+    }
+    const size_t nb = a->node_count * sizeof(rs_node);
+    rs_node *orig = malloc(nb);
+    memcpy(orig, a->nodes, nb);
+    rs_scene_info i0, i1, i2;
+    rs_scene_get_info(a, &i0);
+    rs_options o;
+    rs_options_default(&o);
+    ok(rs_scene_prepare(a, &o) == RS_OK && a->nodes == NULL, "%s: the binary tree is dropped once the default wide tree is built", name);
+    rs_scene_get_info(a, &i1);
+    ok(i1.held_bytes == i0.held_bytes - nb + i1.wide_bytes && i1.wide_bytes > 0,
+       "%s: held bytes %zu -> %zu (binary %zu out, wide %zu in)", name, i0.held_bytes, i1.held_bytes, nb, i1.wide_bytes);
+    const rs_node *r = rs_scene_binary(a);
+    rs_scene_get_info(a, &i2);
+    ok(r && a->node_count * sizeof(rs_node) == nb && !memcmp(r, orig, nb) && i2.held_bytes == i1.held_bytes + nb,
+       "%s: the rebuilt binary tree is the created one, node for node", name);
+    o.width = o.width == 8 ? 4 : 8; /* another width: collapsed from the kept tree */
+    ok(rs_scene_prepare(a, &o) == RS_OK && a->nodes != NULL, "%s: a binary tree a binary kernel asked for is kept", name);
+    /* b: a binary kernel first, so never dropped; its wide trees must equal a's */
+    ok(rs_scene_binary(b) != NULL, "%s: binary tree", name);
+    int same = 1;
+    for (unsigned w = 4; w <= 16; w *= 2) {
+        const rs_wbvh *wa = rs_scene_wide(a, w), *wb = rs_scene_wide(b, w);
+        same &= wa && wb && wa->node_count == wb->node_count &&
+                !memcmp(wa->nodes, wb->nodes, rs_wbvh_bytes(wa));
+    }
+    ok(same && b->nodes != NULL, "%s: wide trees 4, 8, 16 the same with and without the drop", name);
+    rs_scene_destroy(a);
+    rs_scene_destroy(b);
+    /* drops at two widths in a row: each collapse rebuilds the tree, then drops it again */
+    rs_scene *c = NULL;
+    rs_scene_create(m, bo, &c);
+    o.width = 4;
+    int okc = c && rs_scene_prepare(c, &o) == RS_OK && c->nodes == NULL;
+    o.width = 16;
+    okc = okc && rs_scene_prepare(c, &o) == RS_OK && c->nodes == NULL;
+    rs_scene_info ic;
+    rs_scene_get_info(c, &ic);
+    ok(okc && ic.rebuild_seconds > 0.0, "%s: a second width's collapse rebuilds the dropped tree (%.4f s)", name, ic.rebuild_seconds);
+    rs_scene_destroy(c);
+    free(orig);
+}
+
 int main(void)
 {
     scene_data sd;
@@ -111,6 +166,8 @@ int main(void)
            "%s: 1 and 2 build threads give the identical tree", specs[i]);
         rs_scene_destroy(a);
         rs_scene_destroy(b);
+        rs_mesh dm = scene_data_mesh(&sd);
+        check_drop(&dm, NULL, specs[i]);
         unsigned leafs[2] = { 1, 255 }, bins[2] = { 2, 256 };
         for (int j = 0; j < 2; j++) {
             char name[128];
@@ -132,6 +189,27 @@ int main(void)
     }
     rs_mesh m = { p, 3 * N, NULL, N };
     rs_scene *s = NULL;
+    check_drop(&m, NULL, "identical triangles");
+    {   /* dropped and degenerate triangles among kept ones: the rebuild sees the kept ones only */
+        enum { T = 900 };
+        float *q = malloc(9 * T * sizeof(float));
+        uint32_t *ix = malloc(3 * T * sizeof(uint32_t));
+        uint32_t seed = 7;
+        for (int i = 0; i < 9 * T; i++) {
+            seed = seed * 1664525u + 1013904223u;
+            q[i] = (float)(seed >> 8) / 16777216.0f * 10.0f;
+        }
+        for (int i = 0; i < 3 * T; i++) ix[i] = (uint32_t)i;
+        for (int i = 0; i < T; i += 7) ix[3 * i + 1] = 3 * T + 5;           /* out of range */
+        for (int i = 3; i < T; i += 11) q[9 * i + 4] = NAN;                  /* NaN vertex */
+        for (int i = 5; i < T; i += 13) memcpy(q + 9 * i + 3, q + 9 * i, 3 * sizeof(float)); /* zero area */
+        rs_mesh dm = { q, 3 * T, ix, T };
+        check_drop(&dm, NULL, "dropped and degenerate triangles");
+        rs_build_options bo1 = { 1, 8, 1, 0 };
+        check_drop(&dm, &bo1, "dropped triangles, leaf 1, 8 bins, 1 thread");
+        free(q);
+        free(ix);
+    }
     ok(rs_scene_create(&m, NULL, &s) == RS_OK, "3000 identical triangles build");
     check_tree(s, 4, "identical triangles");
     float ox = 0.2f, oy = 0.2f, oz = 1, dx = 0, dy = 0, dz = -1, tn = 0, tf = INFINITY;

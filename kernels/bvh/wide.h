@@ -55,6 +55,12 @@ static inline const uint32_t *rs_wbvh_node(const rs_wbvh *t, uint32_t k)
    Returns 0, or -1 if memory ran out (out then holds nothing to free). */
 int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out);
 
+/* Bytes the nodes of w take. */
+static inline size_t rs_wbvh_bytes(const rs_wbvh *w)
+{
+    return w->node_count * RS_WNODE_WORDS(w->arity) * sizeof(uint32_t);
+}
+
 /* Frees what rs_wbvh_build allocated (safe on a zeroed rs_wbvh). */
 void rs_wbvh_free(rs_wbvh *w);
 

@@ -55,7 +55,7 @@ typedef struct packet_flags {
 /* The packet from the root: pushes, pops, box tests and leaves (closest hit in *best, or
    any hit). Inlined once more with the flags of coherent rays as constants (trace_packet). */
 static inline __attribute__((always_inline)) void
-traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
+traverse(const rs_scene *s, const rs_node *nodes, const vray *r, const vray *pr, const int *perm, vfloat *tf, leaf_best *best,
          const int *plane, const unsigned *dneg, unsigned root, packet_flags f, rs_stats *st)
 {
     const int uniform = f.uniform, shared_axes = f.shared_axes, mt = f.mt, any = f.any;
@@ -70,7 +70,7 @@ traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vflo
         if (bits) {
             int active = __builtin_popcount(bits);
             RS_COUNT(st, nodes_active, active);
-            const rs_node *nd = &s->nodes[cur.node];
+            const rs_node *nd = &nodes[cur.node];
             if (nd->count > 0) {
                 if (shared_axes)
                     leaf_intersect_perm(s, nd->index, nd->count, pr, lanes_of(bits), 0, any, active, st, tf, best,
@@ -79,7 +79,7 @@ traverse(const rs_scene *s, const vray *r, const vray *pr, const int *perm, vflo
                     leaf_intersect_shared(s, nd->index, nd->count, r, lanes_of(bits), mt, any, active, st, tf,
                                           best);
             } else {
-                const rs_node *l = &s->nodes[nd->index], *rn = l + 1;
+                const rs_node *l = &nodes[nd->index], *rn = l + 1;
                 unsigned hl = packet_box(r, *tf, l, uniform, plane, mode, bits);
                 unsigned hr = packet_box(r, *tf, rn, uniform, plane, mode, bits);
                 RS_COUNT(st, box_ops, 2);
@@ -124,17 +124,17 @@ static void trace_packet(const rs_scene *s, const rs_rays *rays, size_t b, int m
     vray pr = r;
     int perm[3] = { 0, 1, 2 };
     const int shared_axes = !mt && shared_perm(&r, valid, &pr, perm);
-    if (s->nodes && vany(valid)) {
-        unsigned root = packet_box(&r, tf, &s->nodes[0], 0, plane, (box_mode){ robust, nonneg }, vmovemask(valid));
+    if (cfg->nodes && vany(valid)) {
+        unsigned root = packet_box(&r, tf, &cfg->nodes[0], 0, plane, (box_mode){ robust, nonneg }, vmovemask(valid));
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(valid)));
         if (uniform && shared_axes && robust && nonneg) /* coherent rays: the flags as constants */
-            RS_FOLD_FLAG(any, traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root,
+            RS_FOLD_FLAG(any, traverse(s, cfg->nodes, &r, &pr, perm, &tf, &best, plane, dneg, root,
                                        (packet_flags){ .uniform = 1, .shared_axes = 1, .mt = 0, .robust = 1,
                                                        .nonneg = 1, .any = B_ }, st));
         else
-            traverse(s, &r, &pr, perm, &tf, &best, plane, dneg, root,
+            traverse(s, cfg->nodes, &r, &pr, perm, &tf, &best, plane, dneg, root,
                      (packet_flags){ uniform, shared_axes, mt, robust, nonneg, any }, st);
     }
     packet_write_hits(&best, &r, b, m, hits);

@@ -25,7 +25,7 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     rs_hit_miss(h);
     if (!ray_setup(&r, rays->org_x[i], rays->org_y[i], rays->org_z[i], rays->dir_x[i],
                    rays->dir_y[i], rays->dir_z[i], rays->tnear[i], rays->tfar[i]) ||
-        !s->nodes)
+        !cfg->nodes)
         return;
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
     float tfar = r.tfar, hu = 0.0f, hv = 0.0f;
@@ -34,14 +34,14 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
     int sp = 0;
     float te;
     RS_COUNT(st, box_ops, 1); RS_COUNT(st, box_issued, 1); RS_COUNT(st, box_active, 1);
-    if (!box_test(&r, tfar, s->nodes[0].bmin, s->nodes[0].bmax, (box_mode){ robust, 0 }, &te)) return;
+    if (!box_test(&r, tfar, cfg->nodes[0].bmin, cfg->nodes[0].bmax, (box_mode){ robust, 0 }, &te)) return;
     stack[sp++] = (stack_entry){ 0, te };
     while (sp > 0) {
         stack_entry e = stack[--sp];
         /* cull boxes entered beyond the closest hit; the entry distance may be rounded up
            by the box test's own error, so compare with tfar enlarged as in box_test.h */
         if (e.tentry > (robust ? tfar * (tfar >= 0.0f ? RS_FAR_UP : RS_FAR_DOWN) : tfar)) continue;
-        const rs_node *n = &s->nodes[e.node];
+        const rs_node *n = &cfg->nodes[e.node];
         RS_COUNT(st, nodes_active, 1);
         if (n->count > 0) {
             for (uint32_t k = n->index; k < n->index + n->count; k++) {
@@ -56,7 +56,7 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
             }
             continue;
         }
-        const rs_node *l = &s->nodes[n->index], *rn = l + 1;
+        const rs_node *l = &cfg->nodes[n->index], *rn = l + 1;
         float tl, tr;
         RS_COUNT(st, box_ops, 2); RS_COUNT(st, box_issued, 2); RS_COUNT(st, box_active, 2);
         int hl = box_test(&r, tfar, l->bmin, l->bmax, (box_mode){ robust, 0 }, &tl);

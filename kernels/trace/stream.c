@@ -87,17 +87,17 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
     if (pool_reserve(w, 0, 2 * n)) return -1;
     /* indices of the valid rays, then the root's substream after them */
     size_t nv = setup_stream(w, rays, b, n, w->pool);
-    if (s->nodes && nv > 0) {
+    if (cfg->nodes && nv > 0) {
         frame stack[RS_BVH_MAX_DEPTH + 2];
         int sp = 0;
         size_t neg;
-        size_t len = filter_node(w, &s->nodes[0], w->pool, nv, w->pool + nv, robust, &neg, st);
+        size_t len = filter_node(w, &cfg->nodes[0], w->pool, nv, w->pool + nv, robust, &neg, st);
         top = nv;
         stack[sp++] = (frame){ 0, 0, top, len, neg, 0 };
         top += len;
         while (sp > 0) {
             frame *f = &stack[sp - 1];
-            const rs_node *nd = &s->nodes[f->node];
+            const rs_node *nd = &cfg->nodes[f->node];
             RS_COUNT(st, nodes_active, f->stage == 0 ? f->len : 0);
             if (nd->count > 0) {
                 intersect_leaf(w, s, nd->index, nd->count, w->pool + f->off, f->len, mt, any, st);
@@ -115,7 +115,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             f->stage++;
             if (pool_reserve(w, top, f->len)) return -1;
             const int32_t *in = w->pool + f->off;
-            size_t cl = filter_node(w, &s->nodes[child], in, f->len, w->pool + top, robust, &neg, st);
+            size_t cl = filter_node(w, &cfg->nodes[child], in, f->len, w->pool + top, robust, &neg, st);
             if (cl == 0) continue;
             stack[sp++] = (frame){ child, 0, top, cl, neg, 0 };
             top += cl;

@@ -73,6 +73,10 @@ typedef struct stream_ws {
                         substreams still pending, and a kernel may drop them) */
 } stream_ws;
 
+/* the block's regions and 4 pool entries per ray (and the any-hit bit, an eighth of a byte) */
+_Static_assert(RS_WS_BYTES_PER_RAY == (WS_DONE + 4) * sizeof(float),
+               "RS_WS_BYTES_PER_RAY (scene.h) names this layout's bytes per ray");
+
 static int ws_init(stream_ws *w, size_t cap)
 {
     const size_t stride = cap + RS_W;
