@@ -67,48 +67,98 @@ static inline int bin_of(float c, float lo, float scale, unsigned bins)
 typedef struct split {
     int axis, bin; /* left side: bins < bin */
     double cost;
+    box nb[2]; /* the two sides' boxes (unions of their bins) */
 } split;
 
-/* Finds the cheapest binned split of refs[b, e); cost is +inf when none exists. */
-static split find_split(const build_ctx *c, size_t b, size_t e, const box *cb, double node_area)
+/* Per axis, each bin's box (valid where its count is not 0) and primitive count. */
+typedef struct bin_set {
+    box bins[3][MAX_BINS];
+    uint32_t counts[3][MAX_BINS];
+} bin_set;
+
+/* Bins refs[b, e) along the axes in use into *set (counts cleared here); a bin's box
+   starts as its first primitive's. */
+static void bin_range(const build_ctx *c, size_t b, size_t e, const box *cb, const float *scale,
+                      const int *use, unsigned K, bin_set *set)
 {
-    split best = { -1, 0, INFINITY };
-    unsigned K = c->p.bins;
+    for (int axis = 0; axis < 3; axis++) memset(set->counts[axis], 0, K * sizeof set->counts[axis][0]);
+    for (size_t i = b; i < e; i++) {
+        const uint32_t r = c->refs[i];
+        const float *lo = c->prims[r].bmin, *hi = c->prims[r].bmax, *cen = &c->centroid[3 * (size_t)r];
+        for (int axis = 0; axis < 3; axis++) {
+            if (!use[axis]) continue;
+            const int bi = bin_of(cen[axis], cb->lo[axis], scale[axis], K);
+            box *bx = &set->bins[axis][bi];
+            if (set->counts[axis][bi]++ == 0) {
+                memcpy(bx->lo, lo, sizeof bx->lo);
+                memcpy(bx->hi, hi, sizeof bx->hi);
+            } else {
+                box_grow(bx, lo, hi);
+            }
+        }
+    }
+}
+
+/* Finds the cheapest binned split of refs[b, e); cost is +inf when none exists. One pass
+   bins every primitive along all three axes at once, so each primitive is read once per
+   node; a bin's box starts as its first primitive's (no per-node clearing of every bin).
+   The sweeps visit the non-empty bins only: a plane behind an empty bin splits the
+   primitives exactly as the plane before it, at the same cost, and the strict comparison
+   keeps the first, so the result is the one every plane would give. The sides' boxes
+   follow from the bins (handed to the children, which need no pass of their own). Not
+   inlined: its bins must not sit in every frame of the recursion. */
+static __attribute__((noinline)) split find_split(const build_ctx *c, size_t b, size_t e, const box *cb,
+                                                  double node_area)
+{
+    split best;
+    memset(&best, 0, sizeof best);
+    best.axis = -1;
+    best.cost = INFINITY;
+    const unsigned K = c->p.bins;
+    float scale[3];
+    int use[3];
+    bin_set set;
     for (int axis = 0; axis < 3; axis++) {
         float extent = cb->hi[axis] - cb->lo[axis];
-        if (!(extent > 0.0f)) continue;
-        float scale = (float)K / extent;
-        box bins[MAX_BINS];
-        size_t counts[MAX_BINS];
-        for (unsigned i = 0; i < K; i++) { box_empty(&bins[i]); counts[i] = 0; }
-        for (size_t i = b; i < e; i++) {
-            uint32_t r = c->refs[i];
-            int bi = bin_of(c->centroid[3 * r + axis], cb->lo[axis], scale, K);
-            box_grow(&bins[bi], c->prims[r].bmin, c->prims[r].bmax);
-            counts[bi]++;
-        }
-        double right_area[MAX_BINS];
+        use[axis] = extent > 0.0f;
+        scale[axis] = use[axis] ? (float)K / extent : 0.0f;
+    }
+    bin_range(c, b, e, cb, scale, use, K, &set);
+    box (*bins)[MAX_BINS] = set.bins;
+    uint32_t (*counts)[MAX_BINS] = set.counts;
+    for (int axis = 0; axis < 3; axis++) {
+        if (!use[axis]) continue;
+        unsigned idx[MAX_BINS], m = 0; /* the non-empty bins, in order */
+        for (unsigned i = 0; i < K; i++)
+            if (counts[axis][i]) idx[m++] = i;
+        double right_area[MAX_BINS]; /* of bins idx[j..m) */
         size_t right_count[MAX_BINS];
         box acc;
         box_empty(&acc);
         size_t n = 0;
-        for (int i = (int)K - 1; i > 0; i--) {
-            box_grow(&acc, bins[i].lo, bins[i].hi);
-            n += counts[i];
-            right_area[i] = box_area(&acc);
-            right_count[i] = n;
+        for (int j = (int)m - 1; j > 0; j--) {
+            box_grow(&acc, bins[axis][idx[j]].lo, bins[axis][idx[j]].hi);
+            n += counts[axis][idx[j]];
+            right_area[j] = box_area(&acc);
+            right_count[j] = n;
         }
         box_empty(&acc);
         n = 0;
-        for (unsigned i = 1; i < K; i++) {
-            box_grow(&acc, bins[i - 1].lo, bins[i - 1].hi);
-            n += counts[i - 1];
-            if (n == 0 || right_count[i] == 0) continue;
+        for (unsigned j = 1; j < m; j++) { /* the plane just after bin idx[j - 1] */
+            box_grow(&acc, bins[axis][idx[j - 1]].lo, bins[axis][idx[j - 1]].hi);
+            n += counts[axis][idx[j - 1]];
             double cost = c->p.traversal_cost +
-                          (box_area(&acc) * (double)n + right_area[i] * (double)right_count[i]) /
+                          (box_area(&acc) * (double)n + right_area[j] * (double)right_count[j]) /
                               node_area;
-            if (cost < best.cost) { best.cost = cost; best.axis = axis; best.bin = (int)i; }
+            if (cost < best.cost) { best.cost = cost; best.axis = axis; best.bin = (int)idx[j - 1] + 1; }
         }
+    }
+    if (best.axis >= 0) {
+        box_empty(&best.nb[0]);
+        box_empty(&best.nb[1]);
+        for (unsigned i = 0; i < K; i++)
+            if (counts[best.axis][i])
+                box_grow(&best.nb[i < (unsigned)best.bin ? 0 : 1], bins[best.axis][i].lo, bins[best.axis][i].hi);
     }
     return best;
 }
@@ -146,16 +196,23 @@ static size_t median_split(build_ctx *c, size_t b, size_t e, const box *cb, int 
     return b + (e - b) / 2;
 }
 
+/* Builds the subtree over refs[b, e) into scratch[slot]; known: the range's box and
+   centroid box when the parent's split found them (NULL: computed here). */
 static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, size_t e,
-                       unsigned depth)
+                       unsigned depth, const box *known_nb, const box *known_cb)
 {
     box nb, cb;
-    box_empty(&nb);
-    box_empty(&cb);
-    for (size_t i = b; i < e; i++) {
-        uint32_t r = c->refs[i];
-        box_grow(&nb, c->prims[r].bmin, c->prims[r].bmax);
-        box_grow(&cb, &c->centroid[3 * r], &c->centroid[3 * r]);
+    if (known_nb) {
+        nb = *known_nb;
+        cb = *known_cb;
+    } else {
+        box_empty(&nb);
+        box_empty(&cb);
+        for (size_t i = b; i < e; i++) {
+            uint32_t r = c->refs[i];
+            box_grow(&nb, c->prims[r].bmin, c->prims[r].bmax);
+            box_grow(&cb, &c->centroid[3 * r], &c->centroid[3 * r]);
+        }
     }
     rs_node *node = &c->scratch[slot];
     memcpy(node->bmin, nb.lo, sizeof nb.lo);
@@ -164,8 +221,13 @@ static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, siz
     size_t mid = 0;
     int axis = 0;
     int leaf = n == 1;
+    split s;
+    memset(&s, 0, sizeof s);
+    s.axis = -1;
+    s.cost = INFINITY;
+    int have_sides = 0;
+    box side_cb[2]; /* the sides' centroid boxes, found by the partition */
     if (!leaf) {
-        split s = { -1, 0, INFINITY };
         if (depth < SAH_DEPTH_LIMIT) s = find_split(c, b, e, &cb, box_area(&nb) > 0 ? box_area(&nb) : 1.0);
         if (n <= c->p.max_leaf && !(s.cost < (double)n)) {
             leaf = 1;
@@ -173,13 +235,18 @@ static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, siz
             axis = s.axis;
             float scale = (float)c->p.bins / (cb.hi[axis] - cb.lo[axis]);
             size_t i = b, j = e;
-            while (i < j) {
+            box_empty(&side_cb[0]);
+            box_empty(&side_cb[1]);
+            while (i < j) { /* and the sides' centroid boxes */
                 uint32_t r = c->refs[i];
-                int bi = bin_of(c->centroid[3 * r + axis], cb.lo[axis], scale, c->p.bins);
+                const float *cen = &c->centroid[3 * (size_t)r];
+                int bi = bin_of(cen[axis], cb.lo[axis], scale, c->p.bins);
+                box_grow(&side_cb[bi < s.bin ? 0 : 1], cen, cen);
                 if (bi < s.bin) i++;
                 else { c->refs[i] = c->refs[--j]; c->refs[j] = r; }
             }
             mid = i;
+            have_sides = 1;
         } else {
             mid = median_split(c, b, e, &cb, &axis);
         }
@@ -195,14 +262,16 @@ static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, siz
     node->count = 0;
     node->axis = (uint16_t)axis;
     uint32_t left_desc = desc + 2, right_desc = desc + (uint32_t)(2 * nl);
+    const box *lnb = have_sides ? &s.nb[0] : NULL, *lcb = have_sides ? &side_cb[0] : NULL;
+    const box *rnb = have_sides ? &s.nb[1] : NULL, *rcb = have_sides ? &side_cb[1] : NULL;
     if (n >= TASK_MIN_PRIMS && c->p.threads > 1) {
-#pragma omp task default(shared) firstprivate(desc, left_desc, b, mid, depth)
-        build_node(c, desc, left_desc, b, mid, depth + 1);
-        build_node(c, desc + 1, right_desc, mid, e, depth + 1);
+#pragma omp task default(shared) firstprivate(desc, left_desc, b, mid, depth, lnb, lcb)
+        build_node(c, desc, left_desc, b, mid, depth + 1, lnb, lcb);
+        build_node(c, desc + 1, right_desc, mid, e, depth + 1, rnb, rcb);
 #pragma omp taskwait
     } else {
-        build_node(c, desc, left_desc, b, mid, depth + 1);
-        build_node(c, desc + 1, right_desc, mid, e, depth + 1);
+        build_node(c, desc, left_desc, b, mid, depth + 1, lnb, lcb);
+        build_node(c, desc + 1, right_desc, mid, e, depth + 1, rnb, rcb);
     }
 }
 
@@ -277,9 +346,9 @@ int rs_bvh_build(const rs_prim_bounds *prims, size_t n, const rs_bvh_params *par
         if (c.p.threads > 1) {
 #pragma omp parallel num_threads(c.p.threads)
 #pragma omp single
-            build_node(&c, 0, 1, 0, n, 0);
+            build_node(&c, 0, 1, 0, n, 0, NULL, NULL);
         } else {
-            build_node(&c, 0, 1, 0, n, 0);
+            build_node(&c, 0, 1, 0, n, 0, NULL, NULL);
         }
         rc = compact(&c, n, out);
     }
