@@ -13,11 +13,13 @@ rm -f "$OUT"/*.csv "$OUT"/*.txt "$OUT"/*.png "$OUT"/REPORT.md
 if [ "$MODE" = quick ]; then
   EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48; ERR_RES=128
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
-  SCALE_N="10000 40000"; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
+  SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
 else
   EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
-  SCALE_N="10000 40000 160000 640000 2560000 4000000"; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
+  # forests up to 16M triangles: at about 400 bytes per triangle at the peak (the mesh,
+  # both libraries' scenes and Embree's build) the largest fits 24 GiB with room to spare
+  SCALE_N="10000 100000 1000000 4000000 16000000"; SCALE_RAYS=1000000; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
 fi
 T0=$(date +%s)
 stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
@@ -28,18 +30,21 @@ case "$assets" in
   *) ABSENT=0 ;;
 esac
 
-stamp "1/5 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
+stamp "1/6 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
 # shellcheck disable=SC2086
 "$B/rsbench-efficiency" "$OUT/efficiency.csv" "$EFF_RES" "$EFF_SPP" "$EFF_STRIDE" $SCENES > "$OUT/efficiency.txt"
-stamp "2/5 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
+stamp "2/6 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
 # shellcheck disable=SC2086
-"$B/rsbench-throughput" "$OUT/throughput.csv" "$OUT/build.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
-stamp "3/5 speed against error"
+"$B/rsbench-throughput" "$OUT/throughput.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
+stamp "3/6 speed against error"
 "$B/rsbench-error" "$OUT/error.csv" "$OUT/error_holes.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
-stamp "4/5 scaling"
+stamp "4/6 memory and build"
 # shellcheck disable=SC2086
-"$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_length.csv" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
-stamp "5/5 pictures"
+"$B/rsbench-memory" "$OUT/memory.csv" "$RUNS" $SCENES > "$OUT/memory.txt"
+stamp "5/6 scaling: forests up to $(echo $SCALE_N | awk '{print $NF}') triangles, $SCALE_RAYS random rays"
+# shellcheck disable=SC2086
+"$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_stream.csv" "$OUT/scaling_length.csv" "$SCALE_RAYS" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
+stamp "6/6 pictures"
 for s in $SCENES; do
   name=$(echo "$s" | tr ':' '_')
   "$BUILD/raysift" render --scene "$s" --res "$PIC_RES" --spp "$PIC_SPP" --out "$OUT/render_$name.png" --quiet 2>/dev/null ||
@@ -47,6 +52,17 @@ for s in $SCENES; do
 done
 "$BUILD/raysift" render --scene "$LEN_SCENE" --res "$PIC_RES" --spp 1 --out "$OUT/render_tmp.png" --heatmap-out "$OUT/heatmap_$LEN_SCENE.png" --quiet 2>/dev/null || true
 rm -f "$OUT/render_tmp.png"
+
+# diffuse closest hit: per scene the best raysift backend and the best Embree call at 2
+# threads (rbest, ebest), and every backend's Mrays/s at each thread count (v)
+THREADS_AWK='NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1); s = $1;
+    if (!(s in seen)) { seen[s] = 1; order[++n] = s }
+    v[$4, s, $5] = $7; if (!(($4, s) in bk)) { bk[$4, s] = 1; names[s] = names[s] " " $4 } }
+  function pick(s, prefix,   k, m, b, best) { m = split(names[s], k, " "); best = 0; b = "";
+    for (i2 = 1; i2 <= m; i2++) if (index(k[i2], prefix) == 1 && ((k[i2], s, 1) in v) && v[k[i2], s, 2] > best) { best = v[k[i2], s, 2]; b = k[i2] }
+    return b }
+  function picks(   i, s) { for (i = 1; i <= n; i++) { s = order[i]; rb[s] = pick(s, "raysift"); eb[s] = pick(s, "embree");
+    rbest[s] = v[rb[s], s, 2]; ebest[s] = v[eb[s], s, 2] } }'
 
 # ---- plots (gnuplot, pngcairo) ----
 PLOT_NOTE=""
@@ -70,20 +86,21 @@ unset arrow
 unset logscale
 set datafile separator ","
 set output "$OUT/scaling_triangles.png"
-set title "Time per diffuse ray against scene size (procedural forest), 2 threads"
+set title "Time per random ray against scene size (procedural forest), 2 threads"
 set xlabel "triangles"; set ylabel "ns per ray"; set logscale x; set key top left; unset xrange
-plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide (default width)", \
+plot "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide (default width, the scene's stream size)", \
      "" every ::1 using 1:3 with linespoints lw 2 title "Embree best call"
+set output "$OUT/scaling_stream.png"
+set title "Triangles x stream size: time per random ray, raysift wide, 2 threads"
+plot for [ss in "16384 65536 262144 1048576"] "$OUT/scaling_stream.csv" every ::1 using 1:(\$2 == ss+0 ? \$3 : 1/0) with linespoints lw 2 title sprintf("stream %s", ss), \
+     "$OUT/scaling_triangles.csv" every ::1 using 1:2 with linespoints lw 3 dt 2 title "the scene's stream size"
 set output "$OUT/scaling_length.png"
 set title "Time per diffuse ray against stream length (raysift wide, default width, 1 thread)"
 set xlabel "rays per stream"; set ylabel "ns per ray"; set logscale x 4
 plot "$OUT/scaling_length.csv" every ::1 using 1:2 with linespoints lw 2 title "raysift wide (default width)"
 EOF
-  # threads: diffuse closest, raysift wide16 and Embree's best, 1 vs 2 threads
-  awk -F, 'NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1);
-      if ($4 == "raysift-wide16") r[$1 "," $5] = $7; if ($4 ~ /^embree/ && $7 > e[$1 "," $5]) e[$1 "," $5] = $7;
-      sc[$1] = 1 }
-      END { i = 0; for (s in sc) { printf "%d \"%s\" %s %s %s %s\n", i++, s, r[s ",1"], r[s ",2"], e[s ",1"], e[s ",2"] } }' \
+  # threads: diffuse closest, raysift's and Embree's best at 2 threads, each at 1 and 2 threads
+  awk -F, "$THREADS_AWK"'END { picks(); for (i = 1; i <= n; i++) { s = order[i]; printf "%d \"%s\" %s %s %s %s\n", i - 1, s, v[rb[s], s, 1], rbest[s], v[eb[s], s, 1], ebest[s] } }' \
       "$OUT/throughput.csv" > "$OUT/threads.dat"
   gnuplot <<EOF
 set terminal pngcairo size 900,520 font "sans,11"
@@ -91,7 +108,7 @@ set output "$OUT/scaling_threads.png"
 set title "Diffuse rays, closest hit: 1 and 2 threads"
 set ylabel "Mrays/s"; set style data histograms; set style histogram clustered gap 1; set style fill solid 0.8
 set xtics rotate by -20; set grid y; set key top right
-plot "$OUT/threads.dat" using 3:xtic(2) title "raysift wide16, 1 thread", "" using 4 title "raysift wide16, 2 threads", \
+plot "$OUT/threads.dat" using 3:xtic(2) title "raysift best, 1 thread", "" using 4 title "raysift best, 2 threads", \
      "" using 5 title "Embree best, 1 thread", "" using 6 title "Embree best, 2 threads"
 EOF
 else
@@ -130,7 +147,7 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k
 echo
 echo "## 2. Throughput against Embree"
 echo
-echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels split a call's rays into equal streams of at most 65,536 rays, as many as a multiple of the threads; wide8-single is the wide kernel's single-ray phase alone (every ray one at a time from the root; the default never switches). widepacket: packets over the wide tree. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 4c/8c/16c (coherent flag), rtcIntersect1M; any hit uses the plain rtcOccluded counterparts (no filter). Every Embree row is timed through the yardstick (\`driver/embree_plain.c\`, \`raysift trace --kernel embree-plain\`): the timed loop only fills Embree's ray structs from the SoA arrays, calls, and copies the answer out, with flush-to-zero and denormals-are-zero set once per thread; the rays were checked once beforehand to be fit for Embree. The team: both libraries run in an OpenMP team of the row's thread count taking chunks dynamically: Embree's calls and raysift's packet kernels chunks of 1,024 rays, raysift's stream and wide kernels whole streams (equal, of at most 65,536 rays, as many as a multiple of the threads); one thread runs on the calling thread. \"pack\" beside an Embree row is the self-check: the same timed loop with the Embree call left out, as a share of the row's time. The validated path (raysift's ray rule, direction scaling: \`--kernel embree\`) serves the tests only."
+echo "Mrays/s, same rays, same process, ${TP_RES}x${TP_RES} camera rays (1 spp, laid out in 4x4 pixel blocks so that consecutive rays form 2x2, 4x2 and 4x4 packets) and one diffuse bounce per hit; median of $RUNS timed runs after a warm-up, min..max beside; every result checked against the double-precision reference after timing (\"ok\": no wrong triangle on a clear hit, no lost hit, no false hit). Raysift's stream and wide kernels split a call's rays into equal streams of at most the scene's stream size (rs_scene_info.stream_size: 65,536 rays for these scenes), as many as a multiple of the threads; wide8-single is the wide kernel's single-ray phase alone (every ray one at a time from the root; the default never switches). widepacket: packets over the wide tree. Embree: rtcIntersect1, rtcIntersect4/8/16 (incoherent), 4c/8c/16c (coherent flag), rtcIntersect1M; any hit uses the plain rtcOccluded counterparts (no filter). Every Embree row is timed through the yardstick (\`driver/embree_plain.c\`, \`raysift trace --kernel embree-plain\`): the timed loop only fills Embree's ray structs from the SoA arrays, calls, and copies the answer out, with flush-to-zero and denormals-are-zero set once per thread; the rays were checked once beforehand to be fit for Embree. The team: both libraries run in an OpenMP team of the row's thread count taking chunks dynamically: Embree's calls and raysift's packet kernels chunks of 1,024 rays, raysift's stream and wide kernels whole streams (equal, of at most the scene's stream size, as many as a multiple of the threads); one thread runs on the calling thread. \"pack\" beside an Embree row is the self-check: the same timed loop with the Embree call left out, as a share of the row's time. The validated path (raysift's ray rule, direction scaling: \`--kernel embree\`) serves the tests only."
 echo
 if ! grep -q "W=16" "$OUT/throughput.txt" 2>/dev/null && ! grep -q ',raysift-[a-z]*16,' "$OUT/throughput.csv"; then
   echo "This build has no 512-bit vectors (\`raysift trace --help\` names the default width): the 16-lane kernels would run as GCC's emulation of 16-lane vectors, so they are not timed here (section 1 still counts their SIMD efficiency)."
@@ -191,23 +208,46 @@ echo "| scene | configuration | box tests/ray | triangle tests/ray | node visits
 echo "|---|---|---|---|---|---|---|"
 awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s W=%s | %.1f | %.2f | %.1f | %.1f | %.1f |\n", $1, $3, $5, $10, $11, $12, $8, $9 }' "$OUT/efficiency.csv"
 echo
-echo "BVH build (2 threads) and memory (triangles + BVH, bytes per kept triangle), raysift against Embree (high-quality build):"
+echo "Memory and build (bench/memory.c), 2 threads, median of $RUNS builds (min..max): raysift's time until the scene is traceable by the default kernel (rs_scene_create, then the wide tree its first call would build: rs_scene_prepare) and what the scene holds then (rs_scene_info.held_bytes: the triangles once, their indices, the wide tree; the binary tree is dropped until a binary kernel asks for it, when it is rebuilt: +23 bytes per triangle), with the process's resident-set growth around it as a check (it can be lower where freed memory of the load is reused); Embree's HIGH-quality build and the bytes its memory monitor reports (its own copies of the vertices and indices included). SAH cost: raysift's binary tree, root area normalised (Embree's API does not expose its tree's). Workspace: the stream and wide kernels' per ray in flight and per thread, allocated by each call and freed before it returns (the scene's stream size of rays per thread: section 5)."
 echo
-echo "| scene | triangles | raysift build s | raysift bytes/tri | Embree build s | Embree bytes/tri |"
-echo "|---|---|---|---|---|---|"
-awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %.3f | %.1f | %.3f | %.1f |\n", $1, $2, $3, $4, $5, $6 }' "$OUT/build.csv"
+echo "| scene | triangles | raysift ready s | min..max | Embree build s | min..max | raysift bytes/tri | RSS check | Embree bytes/tri | raysift SAH | workspace bytes/ray |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %.3f | %.3f..%.3f | %.3f | %.3f..%.3f | %.1f | %.1f | %.1f | %.1f | %s |\n", $1, $2, $4, $5, $6, $11, $12, $13, $8, $9, $14, $10, $15 }' "$OUT/memory.csv"
+echo
+echo "Targets (issue 16): raysift's bytes at most Embree's, its time to ready at most Embree's build:"
+echo
+echo "| scene | bytes: raysift / Embree | memory | ready time: raysift / Embree | build |"
+echo "|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); m = $14 > 0 ? $8 / $14 : 0; b = $11 > 0 ? $4 / $11 : 0;
+    printf "| %s | %.2f | %s | %.2f | %s |\n", $1, m, (m <= 1 ? "met" : "missed"), b, (b <= 1 ? "met" : "missed") }' "$OUT/memory.csv"
 echo
 echo "## 5. Scaling"
 echo
-echo "| forest triangles | raysift wide W=16 ns/ray | Embree best ns/ray | Embree call |"
-echo "|---|---|---|---|"
-awk -F, 'NR > 1 { printf "| %s | %.1f | %.1f | %s |\n", $1, $2, $3, $4 }' "$OUT/scaling_triangles.csv"
+echo "Procedural forests, $SCALE_RAYS random rays (\`raysift rays --kind random\`: origins uniform in the scene box, directions uniform), 2 threads, median of $RUNS: raysift's wide kernel at the default width with the scene's stream size (rs_scene_info.stream_size: a stream's workspace at most an eighth of the triangles' and binary tree's bytes, 65,536 to 1,048,576 rays) against Embree's best incoherent call; ready: raysift's create + wide tree (what a first call pays), against Embree's HIGH build; bytes: held by raysift's scene once ready, Embree's memory monitor."
 echo
-echo "| stream length | raysift wide W=16 ns/ray (1 thread) |"
+echo "| forest triangles | raysift ns/ray | stream size | Embree best ns/ray | Embree call | ratio (Embree time / raysift time) | raysift ready s | Embree build s | raysift MB | Embree MB |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %.1f | %s | %.1f | %s | %.2f | %.2f | %.2f | %.0f | %.0f |\n", $1, $2, $6, $3, $4, ($2 > 0 ? $3 / $2 : 0), $7, $8, $9 / 1e6, $10 / 1e6 }' "$OUT/scaling_triangles.csv"
+echo
+echo "Triangles x stream size (raysift wide, ns per random ray, 2 threads; a stream is also at most the call's rays over the threads, so the largest sizes coincide when the rays are few):"
+echo
+awk -F, 'NR > 1 { if (!($1 in st)) { st[$1] = 1; tr[++n] = $1 } if (!($2 in ss)) { ss[$2] = 1; sz[++m] = $2 } v[$1, $2] = $3 }
+  END { printf "| forest triangles |"; for (j = 1; j <= m; j++) printf " stream %s |", sz[j]; printf "\n|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "\n";
+    for (i = 1; i <= n; i++) { printf "| %s |", tr[i]; for (j = 1; j <= m; j++) printf " %.1f |", v[tr[i], sz[j]]; printf "\n" } }' "$OUT/scaling_stream.csv"
+echo
+echo "Threads, diffuse closest hit (from section 2): the best raysift backend and the best Embree call at 2 threads among those timed at both thread counts, each at 1 and 2 threads. Target (issue 16): raysift's 2-thread gain at least Embree's. Model: a call's rays go to the threads as whole streams (stream and wide kernels) or 1,024-ray chunks (packet kernels), taken dynamically; no counter, lock or shared write on the hot path (the statistics variant adds each thread's counters once, atomically, at the end), so more threads stay busy while there are at least as many streams as threads; 16 or 64 threads need calls of at least that many streams (the stream size then shrinks to fit: equal streams, a multiple of the threads)."
+echo
+echo "| scene | raysift best | 1 thread | 2 threads | gain | Embree best | 1 thread | 2 threads | gain | target |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+awk -F, "$THREADS_AWK"'END { picks(); for (i = 1; i <= n; i++) { s = order[i]; r1 = v[rb[s], s, 1]; e1 = v[eb[s], s, 1];
+    gr = r1 > 0 ? rbest[s] / r1 : 0; ge = e1 > 0 ? ebest[s] / e1 : 0;
+    printf "| %s | %s | %.2f | %.2f | %.2f | %s | %.2f | %.2f | %.2f | %s |\n", s, rb[s], r1, rbest[s], gr, eb[s], e1, ebest[s], ge, (gr >= ge ? "met" : "missed") } }' "$OUT/throughput.csv"
+echo
+echo "| stream length | raysift wide ns/ray (1 thread, $LEN_SCENE diffuse rays) |"
 echo "|---|---|"
 awk -F, 'NR > 1 { printf "| %s | %.1f |\n", $1, $2 }' "$OUT/scaling_length.csv"
 echo
-for p in scaling_triangles scaling_length scaling_threads; do [ -f "$OUT/$p.png" ] && echo "![$p]($p.png)"; done
+for p in scaling_triangles scaling_stream scaling_length scaling_threads; do [ -f "$OUT/$p.png" ] && echo "![$p]($p.png)"; done
 echo
 echo "## 6. Pictures"
 echo

@@ -7,9 +7,9 @@
  * validated against the double-precision reference after timing. Primary rays are laid out
  * in 64x64-pixel tiles of 4x4 blocks whose halves and quarters are the 4x2 and 2x2 blocks,
  * so consecutive rays form the paper's packets at every width; the bounce rays keep that
- * order (grouped by material). Also: BVH build time and memory of both libraries.
+ * order (grouped by material). (Build time and memory: rsbench-memory.)
  *
- * usage: rsbench-throughput OUT.csv BUILD.csv RES RUNS SCENE...
+ * usage: rsbench-throughput OUT.csv RES RUNS SCENE...
  */
 #include <math.h>
 #include <stdint.h>
@@ -78,7 +78,7 @@ static const backend_def backends[] = {
     { "raysift-widepacket8", RS_KERNEL_WIDE_PACKET, 8, 0, -1, 0 },
     { "raysift-widepacket16", RS_KERNEL_WIDE_PACKET, 16, 0, -1, 0 },
     { "raysift-packet4", RS_KERNEL_PACKET, 4, 0, -1, 1 },
-    { "raysift-packet8", RS_KERNEL_PACKET, 8, 0, -1, 1 },
+    { "raysift-packet8", RS_KERNEL_PACKET, 8, 0, -1, 0 },
     { "raysift-packet16", RS_KERNEL_PACKET, 16, 0, -1, 1 },
     { "embree-1", RS_KERNEL_SCALAR, 8, 0, EMBREE_1, 0 },
     { "embree-4", RS_KERNEL_SCALAR, 8, 0, EMBREE_4, 0 },
@@ -141,17 +141,16 @@ static void run_job(void *p)
 
 int main(int argc, char **argv)
 {
-    if (argc < 6) { fprintf(stderr, "usage: %s OUT.csv BUILD.csv RES RUNS SCENE...\n", argv[0]); return 2; }
-    FILE *csv = fopen(argv[1], "w"), *bcsv = fopen(argv[2], "w");
-    if (!csv || !bcsv) { perror(argv[1]); return 2; }
-    int res = atoi(argv[3]), runs = atoi(argv[4]);
+    if (argc < 5) { fprintf(stderr, "usage: %s OUT.csv RES RUNS SCENE...\n", argv[0]); return 2; }
+    FILE *csv = fopen(argv[1], "w");
+    if (!csv) { perror(argv[1]); return 2; }
+    int res = atoi(argv[2]), runs = atoi(argv[3]);
     rs_options defaults;
     rs_options_default(&defaults);
     const unsigned native_width = defaults.width; /* 16 where built for AVX-512, else 8 */
-    fprintf(bcsv, "scene,triangles,raysift_build_s,raysift_bytes_per_tri,embree_build_s,embree_bytes_per_tri\n");
     fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits,pack_share\n");
     printf("%-28s %-8s %-7s %-16s %3s %10s %16s %s\n", "scene", "rays", "query", "backend", "thr", "Mrays/s", "min..max", "check");
-    for (int a = 5; a < argc; a++) {
+    for (int a = 4; a < argc; a++) {
         scene_data sd;
         char used[512];
         if (bench_load_scene(argv[a], &sd, used, sizeof used) != 0) continue;
@@ -160,13 +159,6 @@ int main(int argc, char **argv)
         if (rs_scene_create(&m, NULL, &s) != RS_OK) continue;
         char err[256];
         embree_ref *e = embree_ref_create(&m, 0, 0, 2, err, sizeof err);
-        rs_scene_info info;
-        rs_scene_get_info(s, &info);
-        size_t kept = info.triangles - info.dropped_index - info.dropped_nonfinite - info.degenerate;
-        fprintf(bcsv, "\"%s\",%zu,%.4f,%.1f,%.4f,%.1f\n", used, sd.triangle_count, info.build_seconds,
-                kept ? (double)(info.scene_bytes + info.bvh_bytes) / (double)kept : 0.0, embree_ref_build_seconds(e),
-                kept ? (double)embree_ref_bytes(e) / (double)kept : 0.0);
-        fflush(bcsv);
         exact_ref *ref = exact_ref_create(&m);
         ray_buffer prim, diff;
         tiled_camera_rays(&sd.cam, res, &prim);
@@ -189,8 +181,9 @@ int main(int argc, char **argv)
                 for (int threads = 1; threads <= 2; threads++) {
                     for (size_t c = 0; c < sizeof backends / sizeof *backends; c++) {
                         const backend_def *bd = &backends[c];
-                        /* one thread: the stream kernels and Embree's calls (the scaling
-                           plot); the slow baselines (scalar, packets) at 2 threads only */
+                        /* one thread: the stream kernels, packet8 and Embree's calls (the
+                           thread scaling); the slow baselines (scalar, the other packet
+                           widths) at 2 threads only */
                         if (threads == 1 && bd->two_threads_only) continue;
                         if (!backend_selected(bd->name)) continue;
                         if (bd->embree_call >= 0 && (!e || unfit < n)) continue;
@@ -203,7 +196,6 @@ int main(int argc, char **argv)
                         j.opt.threads = (unsigned)threads;
                         j.opt.kernel = bd->kernel;
                         j.opt.width = bd->width;
-                        j.opt.stream_size = RS_STREAM_SIZE_DEFAULT;
                         j.opt.single_below = bd->single_below;
                         /* RSBENCH_SINGLE_BELOW=N: the wide kernels' default threshold
                            replaced (for measuring it) */
@@ -259,6 +251,5 @@ int main(int argc, char **argv)
         scene_data_free(&sd);
     }
     fclose(csv);
-    fclose(bcsv);
     return 0;
 }

@@ -90,6 +90,8 @@ int cmd_info(int argc, char **argv)
     printf("trace workspace:  %zu bytes per ray in flight, per thread (stream and wide kernels: a\n"
            "                  stream of up to stream_size rays per thread, freed by each call)\n",
            in.workspace_bytes_per_ray);
+    printf("stream size:      %zu rays by default (%.1f MB of workspace per thread)\n", in.stream_size,
+           (double)in.stream_size * (double)in.workspace_bytes_per_ray / 1e6);
     if (sd.has_camera)
         printf("camera:           eye (%g, %g, %g) at (%g, %g, %g) up (%g, %g, %g) fovy %g\n",
                sd.cam.eye[0], sd.cam.eye[1], sd.cam.eye[2], sd.cam.at[0], sd.cam.at[1], sd.cam.at[2],

@@ -37,7 +37,8 @@ static void usage(void)
            "                     any-hit reports prim 0, t 0)\n"
            "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
            "                     the library was built for AVX-512, else 8)\n"
-           "  --stream-size N    rays per stream, 1..16777216 (default %d)\n"
+           "  --stream-size N    rays per stream, 1..16777216 (default: the scene's, %d up to about\n"
+           "                     a million triangles, more for larger scenes: raysift info)\n"
            "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
            "                     (1: never; default %d) | always (single rays from the root)\n"
            "  --stats            print SIMD efficiency and work per ray (stdout)\n"
@@ -72,7 +73,7 @@ int cmd_trace(int argc, char **argv)
     rs_options defaults;
     rs_options_default(&defaults);
     unsigned threads = 2, width = defaults.width, repeat = 1;
-    size_t stream_size = RS_STREAM_SIZE_DEFAULT, single_below = 0;
+    size_t stream_size = 0, single_below = 0; /* 0: the scene's stream size */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }

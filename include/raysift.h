@@ -117,6 +117,13 @@ typedef struct rs_scene_info {
     size_t workspace_bytes_per_ray; /* stream and wide kernels: workspace per ray in flight, per
                                    thread (a stream of stream_size rays per thread at a time),
                                    allocated by each call and freed before it returns */
+    size_t stream_size;         /* the stream size traces with rs_options.stream_size 0 use: long
+                                   enough that the nodes a stream fetches from memory serve many
+                                   rays in a scene larger than the caches, so it grows with the
+                                   scene: the workspace of one stream is at most an eighth of the
+                                   triangles' and binary tree's bytes, between
+                                   RS_STREAM_SIZE_DEFAULT and RS_STREAM_SIZE_MAX_DEFAULT rays
+                                   (docs/performance.md, "Stream size") */
 } rs_scene_info;
 
 /* Fills *info (all zero for a NULL scene). Thread-safe. */
@@ -178,8 +185,10 @@ typedef struct rs_options {
     rs_kernel kernel;     /* default RS_KERNEL_WIDE (the fastest, docs/performance.md) */
     unsigned width;       /* SIMD width of the stream/wide/packet kernels: 4, 8 or 16 (default
                              16 when the library was built for AVX-512, else 8) */
-    size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 = default
-                             RS_STREAM_SIZE_DEFAULT;
+    size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 (what
+                             rs_options_default sets) = the scene's choice,
+                             rs_scene_info.stream_size (RS_STREAM_SIZE_DEFAULT for scenes up
+                             to about a million triangles, more for larger ones);
                              a call's n rays go in streams of equal size (to one ray), as few
                              as this allows, their number a multiple of threads */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
@@ -190,9 +199,10 @@ typedef struct rs_options {
 
 /* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
 #define RS_SINGLE_BELOW_DEFAULT 1
-/* Default of rs_options.stream_size (65,536 rays: the paper's 64x64-pixel tiles at 16 spp;
-   docs/performance.md). */
+/* Smallest stream size a scene chooses (65,536 rays: the paper's 64x64-pixel tiles at
+   16 spp; docs/performance.md), and the largest (2^20 rays). */
 #define RS_STREAM_SIZE_DEFAULT 65536
+#define RS_STREAM_SIZE_MAX_DEFAULT 1048576
 
 /* Fills *opt with the defaults. */
 RS_API void rs_options_default(rs_options *opt);

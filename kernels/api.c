@@ -16,7 +16,7 @@ void rs_options_default(rs_options *opt)
 #else
     opt->width = 8;
 #endif
-    opt->stream_size = RS_STREAM_SIZE_DEFAULT;
+    opt->stream_size = 0; /* the scene's choice */
     opt->threads = 1;
     opt->stats = NULL;
     opt->single_below = 0;
@@ -105,7 +105,7 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
        few as stream_size allows, their number rounded up to a multiple of the threads,
        which take whole streams: full streams and a short last one left a thread idle at
        the end (docs/performance.md). Only ties between triangles can depend on it. */
-    const size_t max_stream = o.stream_size ? o.stream_size : RS_STREAM_SIZE_DEFAULT;
+    const size_t max_stream = o.stream_size ? o.stream_size : s->info.stream_size;
     const size_t nthreads = o.threads > 1 ? o.threads : 1;
     size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
     nstreams = (nstreams + nthreads - 1) / nthreads * nthreads;

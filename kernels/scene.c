@@ -41,6 +41,13 @@ static int zero_area(const float *a, const float *b, const float *c)
     return nx == 0.0 && ny == 0.0 && nz == 0.0;
 }
 
+/* The scene's stream size (rs_scene_info.stream_size) for a scene of this many bytes. */
+static size_t rs_stream_size_for(size_t scene_bytes)
+{
+    size_t n = scene_bytes / (8 * (size_t)RS_WS_BYTES_PER_RAY);
+    return n < RS_STREAM_SIZE_DEFAULT ? RS_STREAM_SIZE_DEFAULT : n > RS_STREAM_SIZE_MAX_DEFAULT ? RS_STREAM_SIZE_MAX_DEFAULT : n;
+}
+
 rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_scene **out)
 {
     if (!out) return RS_ERR_ARGUMENT;
@@ -133,6 +140,7 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     free(bvh.order);
     info->scene_bytes = m ? (9 * m + RS_TRI_PAD) * sizeof(float) + m * sizeof(uint32_t) : 0;
     info->bvh_bytes = bvh.node_count * sizeof(rs_node);
+    info->stream_size = rs_stream_size_for(info->scene_bytes + info->bvh_bytes);
     info->nodes = bvh.node_count;
     info->leaves = bvh.leaves;
     info->max_depth = bvh.max_depth;
