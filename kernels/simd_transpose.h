@@ -1,7 +1,9 @@
-/* In-register transposes for writing W lanes as W records (part of the SIMD vocabulary,
- * simd.h): with AVX-512 at W = 16 and AVX at W = 8 a group of lanes is transposed in
- * registers and stored a vector at a time; elsewhere lane by lane. GCC compiles the
- * lane-by-lane form into inserts and scalar stores (docs/performance.md). */
+/* In-register transposes between W lanes and W records (part of the SIMD vocabulary,
+ * simd.h): writing, with AVX-512 at W = 16 and AVX at W = 8 a group of lanes is
+ * transposed in registers and stored a vector at a time, elsewhere lane by lane (GCC
+ * compiles the lane-by-lane form into inserts and scalar stores); reading 8-field records,
+ * with AVX at W = 8 one load per record and a transpose instead of eight gathers (AVX2's
+ * gathers are slow on AMD cores: docs/performance.md). */
 #ifndef RS_SIMD_TRANSPOSE_H
 #define RS_SIMD_TRANSPOSE_H
 
@@ -63,6 +65,52 @@ static inline void store_quads(float *out, const vfloat g[4])
             const float x = g[k][l]; /* any 32-bit field: copied as bits */
             memcpy(out + 4 * l + k, &x, sizeof x);
         }
+#endif
+}
+
+/* f[k] lane l = base[off[l] + k], k = 0..7: W records of 8 consecutive 32-bit fields
+   (fields copied as bits), each record's start given per lane. With AVX at W = 8 one
+   unaligned 32-byte load per record and an 8x8 transpose in registers, elsewhere eight
+   gathers. */
+static inline void load_octets(const float *base, vint off, vfloat f[8])
+{
+#if RS_W == 8 && defined(__AVX__)
+    __m256 r[8];
+    for (int l = 0; l < 8; l++) r[l] = _mm256_loadu_ps(base + off[l]);
+    const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+    const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+    const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+    const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+    /* u[k] half 0: field k of records 0-3, half 1: field k + 4 (k = 0..3; u[4 + k] records 4-7) */
+    const __m256 u0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), u1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 u2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), u3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 u4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0)), u5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+    const __m256 u6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0)), u7 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(3, 2, 3, 2));
+    f[0] = (vfloat)_mm256_permute2f128_ps(u0, u4, 0x20);
+    f[1] = (vfloat)_mm256_permute2f128_ps(u1, u5, 0x20);
+    f[2] = (vfloat)_mm256_permute2f128_ps(u2, u6, 0x20);
+    f[3] = (vfloat)_mm256_permute2f128_ps(u3, u7, 0x20);
+    f[4] = (vfloat)_mm256_permute2f128_ps(u0, u4, 0x31);
+    f[5] = (vfloat)_mm256_permute2f128_ps(u1, u5, 0x31);
+    f[6] = (vfloat)_mm256_permute2f128_ps(u2, u6, 0x31);
+    f[7] = (vfloat)_mm256_permute2f128_ps(u3, u7, 0x31);
+#else
+    for (int k = 0; k < 8; k++) f[k] = vgather(base + k, off);
+#endif
+}
+
+/* f[k] lane l = base[off[l] + k], k = 0..3: W records of 4 consecutive 32-bit fields, as
+   load_octets (with AVX at W = 8 one 16-byte load per record and a transpose). */
+static inline void load_quads(const float *base, vint off, vfloat f[4])
+{
+#if RS_W == 8 && defined(__AVX__)
+    __m256 q[4]; /* q[k]: record k in the low half, record 4 + k in the high half */
+    for (int k = 0; k < 4; k++) q[k] = _mm256_set_m128(_mm_loadu_ps(base + off[4 + k]), _mm_loadu_ps(base + off[k]));
+    __m256 t[4];
+    transpose4_halves(q[0], q[1], q[2], q[3], t); /* t[k] half j: field k of records 4j..4j+3 */
+    for (int k = 0; k < 4; k++) f[k] = (vfloat)t[k];
+#else
+    for (int k = 0; k < 4; k++) f[k] = vgather(base + k, off);
 #endif
 }
 

@@ -11,18 +11,20 @@
 static inline vfloat gather_leaf_rays(const stream_ws *w, vint idx, int mt, vray *r)
 {
     memset(r, 0, sizeof *r);
-    const vint i8 = rec_offsets(idx);
-    r->ox = vgather(w->rec + REC_OX, i8); r->oy = vgather(w->rec + REC_OY, i8); r->oz = vgather(w->rec + REC_OZ, i8);
-    r->tnear = vgather(w->rec + REC_TNEAR, i8);
+    vfloat rf[REC_FLOATS];
+    load_records(w, rec_offsets(idx), rf);
+    r->ox = rf[REC_OX]; r->oy = rf[REC_OY]; r->oz = rf[REC_OZ];
+    r->tnear = rf[REC_TNEAR];
     if (mt) {
         r->dx = vgather(w->dx, idx); r->dy = vgather(w->dy, idx); r->dz = vgather(w->dz, idx);
     } else {
-        const vint i4 = lrec_offsets(idx);
-        r->sx = vgather(w->lrec + LREC_SX, i4); r->sy = vgather(w->lrec + LREC_SY, i4); r->sz = vgather(w->lrec + LREC_SZ, i4);
-        const vint kp = vgatheri((const int32_t *)(w->lrec + LREC_AXES), i4);
+        vfloat lf[LREC_FLOATS];
+        load_leaf_records(w, lrec_offsets(idx), lf);
+        r->sx = lf[LREC_SX]; r->sy = lf[LREC_SY]; r->sz = lf[LREC_SZ];
+        const vint kp = vasint(lf[LREC_AXES]);
         r->kx = kp & 3; r->ky = (kp >> 2) & 3; r->kz = (kp >> 4) & 3;
     }
-    return vgather(w->rec + REC_TFAR, i8);
+    return rf[REC_TFAR];
 }
 
 /* 1 when intersect_leaf tests n < RS_W rays (a small substream, or the last group of a

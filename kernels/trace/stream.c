@@ -18,17 +18,19 @@
 #include "filter.h"
 #include "streams.h"
 
-/* Gathers what the box test needs for the rays idx. */
-static inline void gather_box(const stream_ws *w, vint idx, int robust, vray *r)
+/* Loads what the box test needs for the rays idx (their whole records); returns their tfar. */
+static inline vfloat gather_box(const stream_ws *w, vint idx, int robust, vray *r)
 {
-    vint i8 = rec_offsets(idx);
-    r->ix = vgather(w->rec + REC_IX, i8); r->iy = vgather(w->rec + REC_IY, i8); r->iz = vgather(w->rec + REC_IZ, i8);
-    r->tnear = vgather(w->rec + REC_TNEAR, i8);
+    vfloat rf[REC_FLOATS];
+    load_records(w, rec_offsets(idx), rf);
+    r->ix = rf[REC_IX]; r->iy = rf[REC_IY]; r->iz = rf[REC_IZ];
+    r->tnear = rf[REC_TNEAR];
     if (robust) {
-        r->ox = vgather(w->rec + REC_OX, i8); r->oy = vgather(w->rec + REC_OY, i8); r->oz = vgather(w->rec + REC_OZ, i8);
+        r->ox = rf[REC_OX]; r->oy = rf[REC_OY]; r->oz = rf[REC_OZ];
     } else {
         r->oix = vgather(w->oix, idx); r->oiy = vgather(w->oiy, idx); r->oiz = vgather(w->oiz, idx);
     }
+    return rf[REC_TFAR];
 }
 
 typedef struct box_ctx {
@@ -44,9 +46,9 @@ static inline __attribute__((always_inline)) vmask box_group(box_ctx *c, vint id
 {
     vray r;
     memset(&r, 0, sizeof r);
-    gather_box(c->w, idx, robust, &r);
+    const vfloat tfar = gather_box(c->w, idx, robust, &r);
     vfloat te;
-    vmask hit = box_test(&r, vgather(c->w->rec + REC_TFAR, rec_offsets(idx)), c->node->bmin, c->node->bmax, (box_mode){ robust, 0 }, &te) & lanes;
+    vmask hit = box_test(&r, tfar, c->node->bmin, c->node->bmax, (box_mode){ robust, 0 }, &te) & lanes;
     if (c->axis >= 0) { /* the sign of 1/d is the sign of d (-0 gives -inf): no extra gather */
         vfloat inv = c->axis == 0 ? r.ix : c->axis == 1 ? r.iy : r.iz;
         c->neg += (size_t)__builtin_popcount(vmovemask(hit & (inv < 0.0f)));

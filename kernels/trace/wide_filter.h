@@ -104,11 +104,13 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         prefetch_records(w, in, i + RS_W, n); /* the next group */
         vint i8 = rec_offsets(idx);
-        vfloat ix = vgather(w->rec + REC_IX, i8), iy = vgather(w->rec + REC_IY, i8), iz = vgather(w->rec + REC_IZ, i8);
-        vfloat tnear = vgather(w->rec + REC_TNEAR, i8), tfar = vgather(w->rec + REC_TFAR, i8);
+        vfloat rf[REC_FLOATS]; /* the group's whole records, one vector per field */
+        load_records(w, i8, rf);
+        vfloat ix = rf[REC_IX], iy = rf[REC_IY], iz = rf[REC_IZ];
+        vfloat tnear = rf[REC_TNEAR], tfar = rf[REC_TFAR];
         vfloat ox, oy, oz, oix, oiy, oiz;
         if (robust) {
-            ox = vgather(w->rec + REC_OX, i8); oy = vgather(w->rec + REC_OY, i8); oz = vgather(w->rec + REC_OZ, i8);
+            ox = rf[REC_OX]; oy = rf[REC_OY]; oz = rf[REC_OZ];
             oix = oiy = oiz = vsplat(0.0f);
         } else {
             oix = vgather(w->oix, idx); oiy = vgather(w->oiy, idx); oiz = vgather(w->oiz, idx);

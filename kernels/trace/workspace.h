@@ -16,6 +16,7 @@
 
 #include "leaf.h"
 #include "kernels.h"
+#include "simd_transpose.h"
 #include "stats.h"
 
 /* A ray's box-test record (stream_ws.rec: REC_FLOATS floats per ray, one cache line for
@@ -104,8 +105,22 @@ static inline float *ws_rec(const stream_ws *w, int32_t j, enum rec_field f)
 /* Lane offsets of rays idx into the box-test records (for vgather(w->rec + field, ...)). */
 static inline vint rec_offsets(vint idx) { return idx * REC_FLOATS; }
 
+/* The box-test records at lane offsets i8 (rec_offsets), field f into r[f]. */
+static inline void load_records(const stream_ws *w, vint i8, vfloat r[REC_FLOATS])
+{
+    _Static_assert(REC_FLOATS == 8, "a box-test record is 8 fields (load_octets)");
+    load_octets(w->rec, i8, r);
+}
+
 /* Lane offsets of rays idx into the leaf records. */
 static inline vint lrec_offsets(vint idx) { return idx * LREC_FLOATS; }
+
+/* The leaf records at lane offsets i4 (lrec_offsets), field f into r[f]. */
+static inline void load_leaf_records(const stream_ws *w, vint i4, vfloat r[LREC_FLOATS])
+{
+    _Static_assert(LREC_FLOATS == 4, "a leaf record is 4 fields (load_quads)");
+    load_quads(w->lrec, i4, r);
+}
 
 static void ws_free(stream_ws *w)
 {
