@@ -38,11 +38,14 @@ LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_trees.c kernels/bvh/bu
 # (rs_wide_closest_w16 ...) and once more per width with the counters (..._w16s, see
 # kernels/stats.h); the list of kernels and widths is RS_KERNEL_LIST in kernels/kernels.h.
 KERNEL_W1  := kernels/trace/scalar.c
+# compiled once at W = 1 without a counting twin (rs_trace_all's walk)
+KERNEL_W1_ONLY := kernels/trace/all.c
 KERNEL_SIMD := kernels/trace/stream.c kernels/trace/packet.c kernels/trace/wide.c kernels/trace/wide_packet.c
 CHECK_SIMD := kernels/trace/filter_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
               $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \
+              $(KERNEL_W1_ONLY:kernels/%.c=$(BUILD)/lib/%_w1.o) \
               $(foreach w,$(WIDTHS),$(KERNEL_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w).o) \
                  $(KERNEL_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w)s.o) $(CHECK_SIMD:kernels/%.c=$(BUILD)/lib/%_w$(w).o))
 

@@ -224,6 +224,41 @@ RS_API rs_status rs_trace_closest(const rs_scene *scene, const rs_rays *rays, si
 RS_API rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt);
 
+/* rs_trace_all flags. */
+#define RS_ALL_EXACTLY_ONCE 1u /* a ray through an edge or vertex shared by triangles it
+                                  crosses counts that crossing once (a ray grazing a
+                                  silhouette counts it 0 or 2 times); the watertight test
+                                  only (docs/robustness.md, "Exactly once") */
+
+/* Every hit of each of n rays in (tnear, tfar], nearest first: ray i's hits go to
+   hits[i * max_hits + k], k < min(counts[i], max_hits), sorted by t (ties by prim), its
+   unused slots get the miss record, and counts[i] is its total number of hits (more than
+   max_hits when some were left out: the nearest are kept). Both faces count; a triangle is
+   hit at most once per ray. flags: 0 or RS_ALL_EXACTLY_ONCE. From opt: isect,
+   robust_bounds and threads (one walk serves every kernel and width). hits may be NULL
+   when max_hits is 0. Invalid rays have no hits. Thread-safe. Returns RS_ERR_ARGUMENT
+   (writing nothing) for NULL pointers, unknown flags or options, RS_ALL_EXACTLY_ONCE with
+   Moller-Trumbore, or n * max_hits beyond SIZE_MAX; RS_ERR_NO_MEMORY if the tree cannot
+   be had. */
+RS_API rs_status rs_trace_all(const rs_scene *scene, const rs_rays *rays, size_t n, size_t max_hits,
+                              rs_hit *hits, uint32_t *counts, unsigned flags, const rs_options *opt);
+
+/* counts[i] = the number of triangles ray i crosses in (tnear, tfar]: rs_trace_all with no
+   hit kept (the same flags, options and errors). */
+RS_API rs_status rs_count_crossings(const rs_scene *scene, const rs_rays *rays, size_t n, uint32_t *counts,
+                                    unsigned flags, const rs_options *opt);
+
+/* inside[i] = 1 if point i (points[3i .. 3i+2]) is inside the closed mesh, else 0: the
+   parity of the exactly-once crossings of the ray from the point along +x (t > 0). Exact
+   for every point whose ray crossings are at t clearly above 0: a point on the surface, or
+   within float rounding of it along +x, is classified as the point an infinitesimal step
+   along +x from it. For an open mesh the result is that parity, a documented function of
+   the input, not a containment. A point with a NaN or Inf coordinate gets 0. From opt:
+   robust_bounds and threads. Returns RS_ERR_ARGUMENT for NULL pointers or bad options,
+   RS_ERR_NO_MEMORY if the tree cannot be had. */
+RS_API rs_status rs_points_inside(const rs_scene *scene, const float *points, size_t n, uint8_t *inside,
+                                  const rs_options *opt);
+
 /* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
    hold yet (the wide tree of the width, for the wide kernels), which the first such trace
    call would otherwise build; counted in rs_scene_info. Thread-safe. Returns RS_OK,

@@ -1,6 +1,8 @@
 /* The public trace entry points: validate arguments, resolve options, split the rays
  * over OpenMP threads when asked, and dispatch to a kernel (and to its counting variant
  * when the caller wants statistics). */
+#include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "kernels.h"
@@ -155,3 +157,81 @@ rs_status rs_trace_any(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
 {
     return trace(s, rays, n, hits, opt, 1);
 }
+
+/* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
+static rs_status all_hits(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,
+                          uint32_t *counts, unsigned flags, const rs_options *opt)
+{
+    rs_options o;
+    const kernel_set *ks;
+    rs_status st = resolve(opt, &o, &ks);
+    if (st != RS_OK) return st;
+    const int once = (flags & RS_ALL_EXACTLY_ONCE) != 0, mt = o.isect == RS_ISECT_MOLLER_TRUMBORE;
+    if ((flags & ~RS_ALL_EXACTLY_ONCE) || (once && mt)) return RS_ERR_ARGUMENT;
+    const rs_node *nodes = NULL;
+    if (s->tri_count > 0 && n > 0 && !(nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
+    const int robust = o.robust_bounds != 0;
+    const size_t chunk = 1024;
+    if (o.threads > 1 && n > chunk) {
+        long nchunks = (long)((n + chunk - 1) / chunk);
+#pragma omp parallel for num_threads(o.threads) schedule(dynamic, 1)
+        for (long c = 0; c < nchunks; c++) {
+            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+            rs_all_hits_w1(s, nodes, rays, b, e, max_hits, hits, counts, robust, mt, once);
+        }
+    } else {
+        rs_all_hits_w1(s, nodes, rays, 0, n, max_hits, hits, counts, robust, mt, once);
+    }
+    return RS_OK;
+}
+
+static int rays_ok(const rs_rays *r)
+{
+    return r && r->org_x && r->org_y && r->org_z && r->dir_x && r->dir_y && r->dir_z && r->tnear && r->tfar;
+}
+
+rs_status rs_trace_all(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,
+                       uint32_t *counts, unsigned flags, const rs_options *opt)
+{
+    if (!s || !rays || (n > 0 && (!rays_ok(rays) || !counts || (max_hits > 0 && !hits)))) return RS_ERR_ARGUMENT;
+    if (max_hits > 0 && n > SIZE_MAX / max_hits / sizeof(rs_hit)) return RS_ERR_ARGUMENT;
+    return all_hits(s, rays, n, max_hits, max_hits ? hits : NULL, counts, flags, opt);
+}
+
+rs_status rs_count_crossings(const rs_scene *s, const rs_rays *rays, size_t n, uint32_t *counts, unsigned flags,
+                             const rs_options *opt)
+{
+    return rs_trace_all(s, rays, n, 0, NULL, counts, flags, opt);
+}
+
+rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uint8_t *inside, const rs_options *opt)
+{
+    if (!s || (n > 0 && (!points || !inside))) return RS_ERR_ARGUMENT;
+    rs_options o;
+    const kernel_set *ks;
+    rs_status st = resolve(opt, &o, &ks);
+    if (st != RS_OK) return st;
+    o.isect = RS_ISECT_WATERTIGHT;
+    /* in blocks: the rays' arrays (origins from the points, +x, t in (0, inf]) and counts */
+    enum { BLOCK = 65536 };
+    float *buf = n ? malloc((size_t)(n < BLOCK ? n : BLOCK) * 8 * sizeof(float)) : NULL;
+    uint32_t *cnt = n ? malloc((size_t)(n < BLOCK ? n : BLOCK) * sizeof(uint32_t)) : NULL;
+    if (n && (!buf || !cnt)) { free(buf); free(cnt); return RS_ERR_NO_MEMORY; }
+    for (size_t b = 0; b < n && st == RS_OK; b += BLOCK) {
+        const size_t m = n - b < BLOCK ? n - b : BLOCK;
+        float *a[8];
+        for (int k = 0; k < 8; k++) a[k] = buf + (size_t)k * m;
+        for (size_t i = 0; i < m; i++) {
+            for (int k = 0; k < 3; k++) a[k][i] = points[3 * (b + i) + (size_t)k];
+            a[3][i] = 1.0f; a[4][i] = 0.0f; a[5][i] = 0.0f;
+            a[6][i] = 0.0f; a[7][i] = __builtin_inff();
+        }
+        const rs_rays r = { a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7] };
+        st = all_hits(s, &r, m, 0, NULL, cnt, RS_ALL_EXACTLY_ONCE, &o);
+        for (size_t i = 0; st == RS_OK && i < m; i++) inside[b + i] = (uint8_t)(cnt[i] & 1u);
+    }
+    free(buf);
+    free(cnt);
+    return st;
+}
+

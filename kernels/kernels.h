@@ -70,6 +70,13 @@ static inline void rs_hit_miss(rs_hit *h)
     h->prim = RS_INVALID;
 }
 
+/* Every hit of rays [begin, end) over the binary tree nodes (trace/all.c, W = 1): ray i's
+   nearest max_hits hits by t (ties by prim) into hits[i * max_hits ...] (hits may be NULL
+   when max_hits is 0), the rest of its slots miss records, its total into counts[i]; with
+   the plain watertight test, Moller-Trumbore (mt) or the exactly-once rule (once). */
+void rs_all_hits_w1(const rs_scene *s, const rs_node *nodes, const rs_rays *rays, size_t begin, size_t end,
+                    size_t max_hits, rs_hit *hits, uint32_t *counts, int robust, int mt, int once);
+
 /* Filter primitive exported for the tests (trace/filter_check.c, one per width): keeps
    the elements of in[0..n) whose key[element] < threshold, in order, into out (room for
    n + 16); hardware selects the hardware compress path (if the target has one) or the

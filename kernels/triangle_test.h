@@ -117,4 +117,63 @@ static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float 
     return tri_moller_trumbore_v(r, tfar, q, t_out, u_out, v_out);
 }
 
+#if RS_W == 1
+/* Sign of an edge function e at the ray's point (the origin of the sheared 2-D plane)
+   moved by (eps, eps^2), eps -> 0+: the sign of e where it is not 0, else of its x
+   gradient gx, else of its y gradient gy (0 only for a degenerate edge). gx and gy are
+   differences of two floats, whose signs are exact. */
+static inline int perturbed_sign(float e, float gx, float gy)
+{
+    if (e != 0.0f) return e > 0.0f ? 1 : -1;
+    if (gx != 0.0f) return gx > 0.0f ? 1 : -1;
+    if (gy != 0.0f) return gy > 0.0f ? 1 : -1;
+    return 0;
+}
+
+/* The watertight test with the exactly-once rule (rs_trace_all's RS_ALL_EXACTLY_ONCE,
+ * docs/robustness.md): the ray's point is taken as moved by (eps, eps^2) in the sheared
+ * 2-D plane (simulation of simplicity), so an edge function that is exactly zero takes the
+ * sign of its gradient. The perturbed point lies on no edge line, and an edge's function
+ * there is a property of the edge alone (the same in both triangles that share it, up to
+ * the sign of their winding), so the point is strictly inside exactly the triangles whose
+ * projection contains it: a ray crossing a closed surface through a shared edge or vertex
+ * counts that crossing once, and one grazing a silhouette counts it 0 or 2 times. Exact
+ * because each edge function that rounds to zero is recomputed in double (exact for
+ * products of floats) and the gradients' signs are exact. One ray, one triangle (W = 1). */
+static inline int tri_watertight_once(const vray *r, float tfar, const float *p, float *t_out,
+                                      float *u_out, float *v_out)
+{
+    float a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
+    float b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
+    float c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
+    float az = vperm3(r->kz, a0, a1, a2), bz = vperm3(r->kz, b0, b1, b2);
+    float cz = vperm3(r->kz, c0, c1, c2);
+    float ax = vperm3(r->kx, a0, a1, a2) - r->sx * az;
+    float ay = vperm3(r->ky, a0, a1, a2) - r->sy * az;
+    float bx = vperm3(r->kx, b0, b1, b2) - r->sx * bz;
+    float by = vperm3(r->ky, b0, b1, b2) - r->sy * bz;
+    float cx = vperm3(r->kx, c0, c1, c2) - r->sx * cz;
+    float cy = vperm3(r->ky, c0, c1, c2) - r->sy * cz;
+    float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
+    if (U == 0.0f) U = edge_exact(cx, by, cy, bx);
+    if (V == 0.0f) V = edge_exact(ax, cy, ay, cx);
+    if (W == 0.0f) W = edge_exact(bx, ay, by, ax);
+    /* U(q) = (cx - qx)(by - qy) - (cy - qy)(bx - qx): gradient (cy - by, bx - cx); V, W alike */
+    const int su = perturbed_sign(U, cy - by, bx - cx);
+    const int sv = perturbed_sign(V, ay - cy, cx - ax);
+    const int sw = perturbed_sign(W, by - ay, ax - bx);
+    if (su == 0 || su != sv || su != sw) return 0;
+    const float det = U + V + W;
+    if (det == 0.0f) return 0;
+    const float T = U * (r->sz * az) + V * (r->sz * bz) + W * (r->sz * cz);
+    const float t = T / det;
+    if (!(t > r->tnear && t <= tfar)) return 0;
+    const float inv = 1.0f / det;
+    *t_out = t;
+    *u_out = V * inv;
+    *v_out = W * inv;
+    return 1;
+}
+#endif
+
 #endif /* RS_TRIANGLE_TEST_H */
