@@ -16,6 +16,31 @@ static inline float edge_exact(float a, float b, float c, float d)
     return (float)((double)a * (double)b - (double)c * (double)d);
 }
 
+/* A triangle's vertices as the watertight test sees them: translated to the ray origin,
+   permuted so that the ray's dominant axis is z, and sheared so that the ray is the +z
+   axis (x, y sheared; z not yet scaled by sz). */
+typedef struct sheared_tri {
+    vfloat ax, ay, az, bx, by, bz, cx, cy, cz;
+} sheared_tri;
+
+static inline sheared_tri shear_triangle(const vray *r, const vfloat *p)
+{
+    const vfloat a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
+    const vfloat b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
+    const vfloat c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
+    sheared_tri q;
+    q.az = vperm3(r->kz, a0, a1, a2);
+    q.bz = vperm3(r->kz, b0, b1, b2);
+    q.cz = vperm3(r->kz, c0, c1, c2);
+    q.ax = vperm3(r->kx, a0, a1, a2) - r->sx * q.az;
+    q.ay = vperm3(r->ky, a0, a1, a2) - r->sy * q.az;
+    q.bx = vperm3(r->kx, b0, b1, b2) - r->sx * q.bz;
+    q.by = vperm3(r->ky, b0, b1, b2) - r->sy * q.bz;
+    q.cx = vperm3(r->kx, c0, c1, c2) - r->sx * q.cz;
+    q.cy = vperm3(r->ky, c0, c1, c2) - r->sy * q.cz;
+    return q;
+}
+
 /* Watertight test: Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection",
  * JCGT 2(1), 2013. The vertices are translated to the ray origin, permuted so that the
  * ray's dominant axis is z, and sheared so that the ray becomes the +z axis; then the
@@ -26,17 +51,9 @@ static inline float edge_exact(float a, float b, float c, float d)
 static inline vmask tri_watertight_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out,
                                      vfloat *u_out, vfloat *v_out)
 {
-    vfloat a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
-    vfloat b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
-    vfloat c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
-    vfloat az = vperm3(r->kz, a0, a1, a2), bz = vperm3(r->kz, b0, b1, b2);
-    vfloat cz = vperm3(r->kz, c0, c1, c2);
-    vfloat ax = vperm3(r->kx, a0, a1, a2) - r->sx * az;
-    vfloat ay = vperm3(r->ky, a0, a1, a2) - r->sy * az;
-    vfloat bx = vperm3(r->kx, b0, b1, b2) - r->sx * bz;
-    vfloat by = vperm3(r->ky, b0, b1, b2) - r->sy * bz;
-    vfloat cx = vperm3(r->kx, c0, c1, c2) - r->sx * cz;
-    vfloat cy = vperm3(r->ky, c0, c1, c2) - r->sy * cz;
+    const sheared_tri q = shear_triangle(r, p);
+    const vfloat ax = q.ax, ay = q.ay, az = q.az, bx = q.bx, by = q.by, bz = q.bz;
+    const vfloat cx = q.cx, cy = q.cy, cz = q.cz;
 
     vfloat U = cx * by - cy * bx;
     vfloat V = ax * cy - ay * cx;
@@ -143,17 +160,9 @@ static inline int perturbed_sign(float e, float gx, float gy)
 static inline int tri_watertight_once(const vray *r, float tfar, const float *p, float *t_out,
                                       float *u_out, float *v_out)
 {
-    float a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
-    float b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
-    float c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
-    float az = vperm3(r->kz, a0, a1, a2), bz = vperm3(r->kz, b0, b1, b2);
-    float cz = vperm3(r->kz, c0, c1, c2);
-    float ax = vperm3(r->kx, a0, a1, a2) - r->sx * az;
-    float ay = vperm3(r->ky, a0, a1, a2) - r->sy * az;
-    float bx = vperm3(r->kx, b0, b1, b2) - r->sx * bz;
-    float by = vperm3(r->ky, b0, b1, b2) - r->sy * bz;
-    float cx = vperm3(r->kx, c0, c1, c2) - r->sx * cz;
-    float cy = vperm3(r->ky, c0, c1, c2) - r->sy * cz;
+    const sheared_tri q = shear_triangle(r, p); /* the plain test's vertices, exactly */
+    const float ax = q.ax, ay = q.ay, az = q.az, bx = q.bx, by = q.by, bz = q.bz;
+    const float cx = q.cx, cy = q.cy, cz = q.cz;
     float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
     if (U == 0.0f) U = edge_exact(cx, by, cy, bx);
     if (V == 0.0f) V = edge_exact(ax, cy, ay, cx);
