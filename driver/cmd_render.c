@@ -30,7 +30,8 @@ static void usage(void)
            "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"
            "                     (binary tree) | packet | wide-packet (packets over the W-ary tree) |\n"
            "                     scalar | embree\n"
-           "  --width W          SIMD width and packet block: 4 (2x2) | 8 (4x2) | 16 (4x4, default)\n"
+           "  --width W          SIMD width and packet block: 4 (2x2) | 8 (4x2) | 16 (4x4) (default:\n"
+           "                     the library's, 16 where built for AVX-512, else 8)\n"
            "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
            "                     (default 1: never) | always\n"
            "  --threads N        OpenMP threads over tiles, 1..256 (default 2)\n"
@@ -84,7 +85,9 @@ int cmd_render(int argc, char **argv)
     c.tile = 64;
     c.kernel = RK_WIDE;
     const char *kernel_name = "wide";
-    c.width = 16;
+    rs_options lib_defaults;
+    rs_options_default(&lib_defaults);
+    c.width = lib_defaults.width; /* the native width: 16 lanes elsewhere are GCC's emulation */
     c.threads = 2;
     c.seed = 1;
     c.robust = 1;
