@@ -92,13 +92,16 @@ rs_status rs_scene_prepare(const rs_scene *s, const rs_options *opt)
     return rs_scene_binary(s) ? RS_OK : RS_ERR_NO_MEMORY;
 }
 
+/* 1 when every array of r is there. */
+static int rays_ok(const rs_rays *r)
+{
+    return r && r->org_x && r->org_y && r->org_z && r->dir_x && r->dir_y && r->dir_z && r->tnear && r->tfar;
+}
+
 static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt, int any)
 {
-    if (!s || !rays || (n > 0 && !hits)) return RS_ERR_ARGUMENT;
-    if (n > 0 && (!rays->org_x || !rays->org_y || !rays->org_z || !rays->dir_x || !rays->dir_y ||
-                  !rays->dir_z || !rays->tnear || !rays->tfar))
-        return RS_ERR_ARGUMENT;
+    if (!s || !rays || (n > 0 && (!hits || !rays_ok(rays)))) return RS_ERR_ARGUMENT;
     rs_options o;
     const kernel_set *ks;
     rs_status status = resolve(opt, &o, &ks);
@@ -183,11 +186,6 @@ static rs_status all_hits(const rs_scene *s, const rs_rays *rays, size_t n, size
         rs_all_hits_w1(s, nodes, rays, 0, n, max_hits, hits, counts, robust, mt, once);
     }
     return RS_OK;
-}
-
-static int rays_ok(const rs_rays *r)
-{
-    return r && r->org_x && r->org_y && r->org_z && r->dir_x && r->dir_y && r->dir_z && r->tnear && r->tfar;
 }
 
 rs_status rs_trace_all(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,

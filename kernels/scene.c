@@ -93,13 +93,10 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
             for (int k = 0; k < 3; k++) finite &= coord_ok(v[j][k]);
         if (!finite) { info->dropped_nonfinite++; continue; }
         if (zero_area(v[0], v[1], v[2])) { info->degenerate++; continue; }
+        pb[m] = rs_tri_box(v[0], v[1], v[2]);
         for (int k = 0; k < 3; k++) {
-            float lo = fminf(v[0][k], fminf(v[1][k], v[2][k]));
-            float hi = fmaxf(v[0][k], fmaxf(v[1][k], v[2][k]));
-            pb[m].bmin[k] = lo;
-            pb[m].bmax[k] = hi;
-            if (lo < info->bounds_min[k]) info->bounds_min[k] = lo;
-            if (hi > info->bounds_max[k]) info->bounds_max[k] = hi;
+            if (pb[m].bmin[k] < info->bounds_min[k]) info->bounds_min[k] = pb[m].bmin[k];
+            if (pb[m].bmax[k] > info->bounds_max[k]) info->bounds_max[k] = pb[m].bmax[k];
         }
         kept[m++] = (uint32_t)i;
     }

@@ -3,6 +3,7 @@
 #ifndef RS_SCENE_H
 #define RS_SCENE_H
 
+#include <math.h>
 #include <pthread.h>
 
 #include "raysift.h"
@@ -36,6 +37,18 @@ struct rs_scene {
    prefetch, W triangles of a leaf are W-wide loads for the single-ray phase, and a
    triangle is 9 loads (or gathers) with stride c for everyone else. */
 #define RS_TRI_PAD 16
+
+/* The builder's box of the triangle with vertices a, b, c: rs_scene_create's and the
+   binary tree's rebuild's (scene_trees.c), which must be the same floats. */
+static inline rs_prim_bounds rs_tri_box(const float *a, const float *b, const float *c)
+{
+    rs_prim_bounds r;
+    for (int k = 0; k < 3; k++) {
+        r.bmin[k] = fminf(a[k], fminf(b[k], c[k]));
+        r.bmax[k] = fmaxf(a[k], fmaxf(b[k], c[k]));
+    }
+    return r;
+}
 
 /* Coordinates of triangle l of the leaf (first, count), in the order v0.xyz v1.xyz v2.xyz. */
 static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count, uint32_t l, float p[9])

@@ -12,7 +12,6 @@
  * One lock guards both; kernels get the trees through rs_trace_cfg, resolved by api.c
  * before any ray is traced, so no tree is dropped while a kernel could read it. */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
-#include <math.h>
 #include <stdlib.h>
 
 #include "clock.h"
@@ -49,10 +48,7 @@ static int rebuild_binary(rs_scene *s)
             for (uint32_t l = 0; l < c; l++) {
                 float p[9];
                 rs_tri_load(s, f, c, l, p);
-                for (int x = 0; x < 3; x++) {
-                    at[f + l].bmin[x] = fminf(p[x], fminf(p[3 + x], p[6 + x]));
-                    at[f + l].bmax[x] = fmaxf(p[x], fmaxf(p[3 + x], p[6 + x]));
-                }
+                at[f + l] = rs_tri_box(p, p + 3, p + 6);
             }
         }
     }
