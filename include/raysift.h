@@ -259,6 +259,41 @@ RS_API rs_status rs_count_crossings(const rs_scene *scene, const rs_rays *rays, 
 RS_API rs_status rs_points_inside(const rs_scene *scene, const float *points, size_t n, uint8_t *inside,
                                   const rs_options *opt);
 
+/* Rays as callers outside C often hold them (numpy's (n, 3) arrays, an array of ray
+   structs): element type and byte strides instead of eight float arrays. Since 0.2. */
+typedef enum rs_real {
+    RS_REAL_FLOAT32 = 0,
+    RS_REAL_FLOAT64 = 1  /* rounded to the nearest float (what the kernels trace) as read */
+} rs_real;
+
+typedef struct rs_ray_arrays {
+    rs_real type;                 /* element type of all four arrays */
+    const void *org, *dir;        /* ray i: x, y, z consecutive at org + i * org_stride bytes */
+    ptrdiff_t org_stride, dir_stride;
+    const void *tnear, *tfar;     /* NULL: 0 and +inf for every ray */
+    ptrdiff_t tnear_stride, tfar_stride; /* bytes; 0: the value at tnear (tfar) serves every ray */
+} rs_ray_arrays;
+
+/* What rs_trace_arrays answers. */
+typedef enum rs_query {
+    RS_QUERY_CLOSEST = 0, /* rs_trace_closest */
+    RS_QUERY_ANY = 1,     /* rs_trace_any */
+    RS_QUERY_ALL = 2      /* rs_trace_all (max_hits 0 and hits NULL: rs_count_crossings) */
+} rs_query;
+
+/* The query on n rays read from rs_ray_arrays in place: the answers of the SoA call on the
+   same rays (float64 values rounded to float first), bit for bit for n up to 2^20 rays;
+   beyond, the rays go 2^20 at a time (a multiple of the packet sizes), which can only
+   change which of two triangles hit at the same t is reported, and which hit ANY finds
+   (hit or miss never changes). CLOSEST and ANY
+   write hits[0..n-1] and ignore max_hits, counts and flags; ALL writes as rs_trace_all.
+   Workspace: 32 bytes per ray of a chunk (at most 32 MiB), freed before returning.
+   Errors as the SoA call's, and RS_ERR_ARGUMENT for an unknown type or query or a NULL
+   org or dir (writing nothing); RS_ERR_NO_MEMORY for the workspace. Thread-safe. */
+RS_API rs_status rs_trace_arrays(const rs_scene *scene, const rs_ray_arrays *rays, size_t n, rs_query query,
+                                 size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
+                                 const rs_options *opt);
+
 /* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
    hold yet (the wide tree of the width, for the wide kernels), which the first such trace
    call would otherwise build; counted in rs_scene_info. Thread-safe. Returns RS_OK,

@@ -118,7 +118,7 @@ int main(void)
         names_free(&api);
         return tap_done();
     }
-    ok(api.n == 12, "include/raysift.h marks %d functions RS_API (12: the API)", api.n);
+    ok(api.n == 13, "include/raysift.h marks %d functions RS_API (13: the API)", api.n);
     if (nm_defined(so, 1, &exported) != 0) {
         ok(0, "nm -D %s", so);
         names_free(&api);
