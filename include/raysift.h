@@ -26,7 +26,7 @@
 extern "C" {
 #endif
 
-#define RAYSIFT_VERSION "0.1.0"
+#define RAYSIFT_VERSION "0.2.0"
 
 /* Marks the library's exported functions: the library is built with hidden visibility,
    so its shared object exports these and nothing else. */
@@ -282,14 +282,12 @@ typedef enum rs_query {
 } rs_query;
 
 /* The query on n rays read from rs_ray_arrays in place: the answers of the SoA call on the
-   same rays (float64 values rounded to float first), bit for bit for n up to 2^20 rays;
-   beyond, the rays go 2^20 at a time (a multiple of the packet sizes), which can only
-   change which of two triangles hit at the same t is reported, and which hit ANY finds
-   (hit or miss never changes). CLOSEST and ANY
-   write hits[0..n-1] and ignore max_hits, counts and flags; ALL writes as rs_trace_all.
-   Workspace: 32 bytes per ray of a chunk (at most 32 MiB), freed before returning.
-   Errors as the SoA call's, and RS_ERR_ARGUMENT for an unknown type or query or a NULL
-   org or dir (writing nothing); RS_ERR_NO_MEMORY for the workspace. Thread-safe. */
+   same rays (float64 values rounded to float first), bit for bit. CLOSEST and ANY write
+   hits[0..n-1] and ignore max_hits, counts and flags; ALL writes as rs_trace_all. Each
+   thread transposes the rays of the stream (or 1,024-ray chunk) it takes into SoA arrays
+   of its own: workspace 32 bytes per ray of a stream (rs_scene_info.stream_size), per
+   thread, freed before returning. Errors as the SoA call's (writing nothing), and
+   RS_ERR_ARGUMENT for an unknown type or query or a NULL org or dir. Thread-safe. */
 RS_API rs_status rs_trace_arrays(const rs_scene *scene, const rs_ray_arrays *rays, size_t n, rs_query query,
                                  size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
                                  const rs_options *opt);

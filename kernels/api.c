@@ -5,7 +5,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static int omp_get_thread_num(void) { return 0; }
+#endif
+
 #include "kernels.h"
+#include "ray_source.h"
 
 void rs_options_default(rs_options *opt)
 {
@@ -98,10 +105,38 @@ static int rays_ok(const rs_rays *r)
     return r && r->org_x && r->org_y && r->org_z && r->dir_x && r->dir_y && r->dir_z && r->tnear && r->tfar;
 }
 
-static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
+/* 1 when the rays of src can be read. */
+static int source_ok(const ray_source *src)
+{
+    if (src->soa) return rays_ok(src->soa);
+    return src->arrays->org && src->arrays->dir;
+}
+
+/* Workspace for a source's chunks: none for SoA rays, else one chunk's SoA arrays per
+   thread (ray_source.h). 0, or -1 when out of memory. */
+static int source_buffers(const ray_source *src, size_t chunk, size_t threads, float **buf)
+{
+    *buf = NULL;
+    if (src->soa) return 0;
+    *buf = malloc(chunk * threads * RS_SOURCE_FLOATS_PER_RAY * sizeof(float));
+    return *buf ? 0 : -1;
+}
+
+/* Kernel fn on rays [b, e) of src: the caller's arrays as they are, or the chunk
+   transposed into buf (then traced as rays 0..e-b-1 into hits + b). */
+static void run_chunk(rs_kernel_fn fn, const rs_scene *s, const ray_source *src, size_t b, size_t e, rs_hit *hits,
+                      const rs_trace_cfg *cfg, rs_stats *st, float *buf)
+{
+    if (src->soa) { fn(s, src->soa, b, e, hits, cfg, st); return; }
+    rs_rays r;
+    source_transpose(src->arrays, b, e - b, buf, &r);
+    fn(s, &r, 0, e - b, hits + b, cfg, st);
+}
+
+static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hit *hits,
                        const rs_options *opt, int any)
 {
-    if (!s || !rays || (n > 0 && (!hits || !rays_ok(rays)))) return RS_ERR_ARGUMENT;
+    if (!s || (n > 0 && (!hits || !source_ok(src)))) return RS_ERR_ARGUMENT;
     rs_options o;
     const kernel_set *ks;
     rs_status status = resolve(opt, &o, &ks);
@@ -128,43 +163,72 @@ static rs_status trace(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
     /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet
-       width, so packets never straddle chunks) otherwise. */
+       width, so packets never straddle chunks) otherwise. SoA rays on one thread go in
+       one call (the kernel splits them the same way); other sources a chunk at a time. */
     size_t chunk = o.kernel == RS_KERNEL_STREAM || o.kernel == RS_KERNEL_WIDE ? cfg.stream_size : 1024;
-    if (o.threads > 1 && n > chunk) {
-        long nchunks = (long)((n + chunk - 1) / chunk);
+    const int parallel = o.threads > 1 && n > chunk;
+    if (chunk > n) chunk = n > 0 ? n : 1;
+    float *buf;
+    if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
+    const long nchunks = (long)((n + chunk - 1) / chunk);
+    if (parallel) {
 #pragma omp parallel num_threads(o.threads)
         {
             rs_stats local;
             memset(&local, 0, sizeof local);
+            float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
 #pragma omp for schedule(dynamic, 1)
             for (long c = 0; c < nchunks; c++) {
                 size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-                fn(s, rays, b, e, hits, &cfg, o.stats ? &local : NULL);
+                run_chunk(fn, s, src, b, e, hits, &cfg, o.stats ? &local : NULL, mine);
             }
             if (o.stats) add_stats(o.stats, &local);
         }
+    } else if (src->soa) {
+        fn(s, src->soa, 0, n, hits, &cfg, o.stats);
     } else {
-        fn(s, rays, 0, n, hits, &cfg, o.stats);
+        for (long c = 0; c < nchunks; c++) {
+            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+            run_chunk(fn, s, src, b, e, hits, &cfg, o.stats, buf);
+        }
     }
+    free(buf);
     return RS_OK;
 }
 
 rs_status rs_trace_closest(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
                            const rs_options *opt)
 {
-    return trace(s, rays, n, hits, opt, 0);
+    if (!rays) return RS_ERR_ARGUMENT;
+    const ray_source src = { rays, NULL };
+    return trace(s, &src, n, hits, opt, 0);
 }
 
 rs_status rs_trace_any(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit *hits,
                        const rs_options *opt)
 {
-    return trace(s, rays, n, hits, opt, 1);
+    if (!rays) return RS_ERR_ARGUMENT;
+    const ray_source src = { rays, NULL };
+    return trace(s, &src, n, hits, opt, 1);
+}
+
+/* The all-hits walk on rays [b, e) of src (transposed into buf when not SoA). */
+static void all_chunk(const rs_scene *s, const rs_node *nodes, const ray_source *src, size_t b, size_t e,
+                      size_t max_hits, rs_hit *hits, uint32_t *counts, int robust, int mt, int once, float *buf)
+{
+    if (src->soa) { rs_all_hits_w1(s, nodes, src->soa, b, e, max_hits, hits, counts, robust, mt, once); return; }
+    rs_rays r;
+    source_transpose(src->arrays, b, e - b, buf, &r);
+    rs_all_hits_w1(s, nodes, &r, 0, e - b, max_hits, hits ? hits + b * max_hits : NULL, counts + b, robust, mt, once);
 }
 
 /* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
-static rs_status all_hits(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,
+static rs_status all_hits(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, rs_hit *hits,
                           uint32_t *counts, unsigned flags, const rs_options *opt)
 {
+    if (!s || (n > 0 && (!source_ok(src) || !counts || (max_hits > 0 && !hits)))) return RS_ERR_ARGUMENT;
+    if (max_hits > 0 && n > SIZE_MAX / max_hits / sizeof(rs_hit)) return RS_ERR_ARGUMENT;
+    if (max_hits == 0) hits = NULL;
     rs_options o;
     const kernel_set *ks;
     rs_status st = resolve(opt, &o, &ks);
@@ -175,31 +239,55 @@ static rs_status all_hits(const rs_scene *s, const rs_rays *rays, size_t n, size
     if (s->tri_count > 0 && n > 0 && !(nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
     const int robust = o.robust_bounds != 0;
     const size_t chunk = 1024;
-    if (o.threads > 1 && n > chunk) {
-        long nchunks = (long)((n + chunk - 1) / chunk);
-#pragma omp parallel for num_threads(o.threads) schedule(dynamic, 1)
-        for (long c = 0; c < nchunks; c++) {
-            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            rs_all_hits_w1(s, nodes, rays, b, e, max_hits, hits, counts, robust, mt, once);
+    const int parallel = o.threads > 1 && n > chunk;
+    float *buf;
+    if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
+    const long nchunks = (long)((n + chunk - 1) / chunk);
+    if (parallel) {
+#pragma omp parallel num_threads(o.threads)
+        {
+            float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
+#pragma omp for schedule(dynamic, 1)
+            for (long c = 0; c < nchunks; c++) {
+                size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+                all_chunk(s, nodes, src, b, e, max_hits, hits, counts, robust, mt, once, mine);
+            }
         }
     } else {
-        rs_all_hits_w1(s, nodes, rays, 0, n, max_hits, hits, counts, robust, mt, once);
+        for (long c = 0; c < nchunks; c++) {
+            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+            all_chunk(s, nodes, src, b, e, max_hits, hits, counts, robust, mt, once, buf);
+        }
     }
+    free(buf);
     return RS_OK;
 }
 
 rs_status rs_trace_all(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,
                        uint32_t *counts, unsigned flags, const rs_options *opt)
 {
-    if (!s || !rays || (n > 0 && (!rays_ok(rays) || !counts || (max_hits > 0 && !hits)))) return RS_ERR_ARGUMENT;
-    if (max_hits > 0 && n > SIZE_MAX / max_hits / sizeof(rs_hit)) return RS_ERR_ARGUMENT;
-    return all_hits(s, rays, n, max_hits, max_hits ? hits : NULL, counts, flags, opt);
+    if (!rays) return RS_ERR_ARGUMENT;
+    const ray_source src = { rays, NULL };
+    return all_hits(s, &src, n, max_hits, hits, counts, flags, opt);
 }
 
 rs_status rs_count_crossings(const rs_scene *s, const rs_rays *rays, size_t n, uint32_t *counts, unsigned flags,
                              const rs_options *opt)
 {
     return rs_trace_all(s, rays, n, 0, NULL, counts, flags, opt);
+}
+
+rs_status rs_trace_arrays(const rs_scene *s, const rs_ray_arrays *r, size_t n, rs_query query, size_t max_hits,
+                          rs_hit *hits, uint32_t *counts, unsigned flags, const rs_options *opt)
+{
+    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64)) return RS_ERR_ARGUMENT;
+    const ray_source src = { NULL, r };
+    switch (query) {
+    case RS_QUERY_CLOSEST: return trace(s, &src, n, hits, opt, 0);
+    case RS_QUERY_ANY: return trace(s, &src, n, hits, opt, 1);
+    case RS_QUERY_ALL: return all_hits(s, &src, n, max_hits, hits, counts, flags, opt);
+    }
+    return RS_ERR_ARGUMENT;
 }
 
 rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uint8_t *inside, const rs_options *opt)
@@ -210,26 +298,21 @@ rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uin
     rs_status st = resolve(opt, &o, &ks);
     if (st != RS_OK) return st;
     o.isect = RS_ISECT_WATERTIGHT;
-    /* in blocks: the rays' arrays (origins from the points, +x, t in (0, inf]) and counts */
+    /* the rays from the points along +x, t in (0, inf]; their counts in blocks */
+    static const float plus_x[3] = { 1.0f, 0.0f, 0.0f };
+    const rs_ray_arrays r = { RS_REAL_FLOAT32, points, plus_x, 3 * sizeof(float), 0, NULL, NULL, 0, 0 };
     enum { BLOCK = 65536 };
-    float *buf = n ? malloc((size_t)(n < BLOCK ? n : BLOCK) * 8 * sizeof(float)) : NULL;
     uint32_t *cnt = n ? malloc((size_t)(n < BLOCK ? n : BLOCK) * sizeof(uint32_t)) : NULL;
-    if (n && (!buf || !cnt)) { free(buf); free(cnt); return RS_ERR_NO_MEMORY; }
+    if (n && !cnt) return RS_ERR_NO_MEMORY;
     for (size_t b = 0; b < n && st == RS_OK; b += BLOCK) {
         const size_t m = n - b < BLOCK ? n - b : BLOCK;
-        float *a[8];
-        for (int k = 0; k < 8; k++) a[k] = buf + (size_t)k * m;
-        for (size_t i = 0; i < m; i++) {
-            for (int k = 0; k < 3; k++) a[k][i] = points[3 * (b + i) + (size_t)k];
-            a[3][i] = 1.0f; a[4][i] = 0.0f; a[5][i] = 0.0f;
-            a[6][i] = 0.0f; a[7][i] = __builtin_inff();
-        }
-        const rs_rays r = { a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7] };
-        st = all_hits(s, &r, m, 0, NULL, cnt, RS_ALL_EXACTLY_ONCE, &o);
+        /* block b of the points: the same arrays, shifted */
+        rs_ray_arrays rb = r;
+        rb.org = points + 3 * b;
+        const ray_source sb = { NULL, &rb };
+        st = all_hits(s, &sb, m, 0, NULL, cnt, RS_ALL_EXACTLY_ONCE, &o);
         for (size_t i = 0; st == RS_OK && i < m; i++) inside[b + i] = (uint8_t)(cnt[i] & 1u);
     }
-    free(buf);
     free(cnt);
     return st;
 }
-

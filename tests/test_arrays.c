@@ -4,8 +4,7 @@
  *     are floats, so no rounding), an array of 40-byte ray structs holding both;
  *   - tnear/tfar: NULL (0, +inf), one value for all (stride 0), one per ray;
  *   - closest, any, all (kept hits and counts), counts only; every kernel at W = 8, and
- *     2 threads; more rays than a chunk (2^20) in the full run (there the any hit found
- *     first depends on the streams: hit or miss agree);
+ *     2 threads; more rays than one stream, on one thread and on two;
  *   - float64 values that are not floats are rounded to nearest as read;
  *   - bad arguments are refused. */
 #include <stdio.h>
@@ -64,17 +63,7 @@ static rs_ray_arrays view(const layouts *L, int layout)
 
 static int same_hits(const rs_hit *a, const rs_hit *b, size_t n) { return memcmp(a, b, n * sizeof *a) == 0; }
 
-/* Any hit beyond one chunk: which triangle is found first depends on the streams, so only
-   hit or miss must agree there. */
-static int same_any(const rs_hit *a, const rs_hit *b, size_t n, int chunked)
-{
-    if (!chunked) return same_hits(a, b, n);
-    for (size_t i = 0; i < n; i++)
-        if ((a[i].prim == RS_INVALID) != (b[i].prim == RS_INVALID)) return 0;
-    return 1;
-}
-
-static void check_scene(const char *spec, size_t nrays, int kind0, int kinds)
+static void check_scene(const char *spec, size_t nrays, int kind0, int kinds, unsigned threads)
 {
     scene_data sd;
     rs_scene *s = NULL;
@@ -83,7 +72,6 @@ static void check_scene(const char *spec, size_t nrays, int kind0, int kinds)
     raygen_random(s, nrays, 5, &rb);
     rs_rays r = ray_buffer_view(&rb);
     const size_t n = rb.count;
-    const int chunked = n > ((size_t)1 << 20);
     /* the same rays with tnear 0 and tfar +inf, as NULL tnear/tfar means */
     float *zeros = calloc(n, sizeof(float)), *infs = malloc(n * sizeof(float));
     for (size_t i = 0; i < n; i++) infs[i] = __builtin_inff();
@@ -95,7 +83,7 @@ static void check_scene(const char *spec, size_t nrays, int kind0, int kinds)
     for (int kind = kind0; kind < kind0 + kinds; kind++) {
         rs_options o;
         test_kind_options(&o, kind, 8);
-        o.threads = 2;
+        o.threads = threads;
         int bad = 0;
         for (int any = 0; any < 2; any++) {
             rs_status (*soa)(const rs_scene *, const rs_rays *, size_t, rs_hit *, const rs_options *) =
@@ -103,21 +91,21 @@ static void check_scene(const char *spec, size_t nrays, int kind0, int kinds)
             const rs_query q = any ? RS_QUERY_ANY : RS_QUERY_CLOSEST;
             soa(s, &r, n, want, &o);
             rs_ray_arrays a = view(&L, 0);
-            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !(any ? same_any(want, got, n, chunked) : same_hits(want, got, n));
+            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
             a = view(&L, 2);
-            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !(any ? same_any(want, got, n, chunked) : same_hits(want, got, n));
+            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
             soa(s, &r_open, n, want, &o);
             a = view(&L, 1);
-            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !(any ? same_any(want, got, n, chunked) : same_hits(want, got, n));
+            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
             /* one tnear/tfar for every ray (stride 0) */
             const float tn = 0.0f, tf = __builtin_inff();
             a = view(&L, 0);
             a.tnear = &tn; a.tfar = &tf;
             a.tnear_stride = a.tfar_stride = 0;
-            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !(any ? same_any(want, got, n, chunked) : same_hits(want, got, n));
+            bad += rs_trace_arrays(s, &a, n, q, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
         }
-        ok(bad == 0, "%s, %s: closest and any hit of float32, float64 and struct strides = the SoA call's%s (%d differ)",
-           spec, test_kind_name(kind), chunked ? " (any: hit or miss)" : "", bad);
+        ok(bad == 0, "%s, %s, %u thread(s): closest and any hit of float32, float64 and struct strides = the SoA call's (%d differ)",
+           spec, test_kind_name(kind), threads, bad);
     }
     /* every hit and the counts */
     const size_t cap = 4;
@@ -200,11 +188,13 @@ static void check_arguments(void)
 
 int main(void)
 {
-    check_scene("proc:sphere:200", tu_fast() ? 3000 : 20000, 0, TEST_KINDS);
-    check_scene("proc:forest:20000", tu_fast() ? 3000 : 20000, 0, TEST_KINDS);
-    /* more rays than one chunk (the default wide kernel): the chunks' answers are the SoA
-       call's (random rays: no two triangles hit at the same t) */
-    if (!tu_fast()) check_scene("proc:sphere:50", ((size_t)1 << 20) + 4321, 5, 1);
+    check_scene("proc:sphere:200", tu_fast() ? 3000 : 20000, 0, TEST_KINDS, 2);
+    check_scene("proc:forest:20000", tu_fast() ? 3000 : 20000, 0, TEST_KINDS, 2);
+    check_scene("proc:forest:20000", tu_fast() ? 3000 : 20000, 0, TEST_KINDS, 1);
+    /* more rays than one stream (the default wide kernel), one thread and two */
+    const size_t many = tu_fast() ? 140000 : 300000;
+    check_scene("proc:sphere:50", many, 5, 1, 1);
+    check_scene("proc:sphere:50", many, 5, 1, 2);
     check_rounding();
     check_arguments();
     return tap_done();

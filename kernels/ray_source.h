@@ -1,0 +1,50 @@
+/* Where a trace call's rays come from: the caller's eight SoA float arrays (rs_rays), read
+ * by the kernels directly, or rs_ray_arrays (element type and byte strides: numpy's (n, 3)
+ * arrays, an array of ray structs), which the kernels cannot load a W-wide vector at a
+ * time, so each thread transposes the chunk it is about to trace into SoA arrays of its
+ * own (32 bytes per ray of the chunk) and traces that: the same rays in the same streams
+ * and packets, so the same answers, bit for bit, as the SoA call (tests/test_arrays). */
+#ifndef RS_RAY_SOURCE_H
+#define RS_RAY_SOURCE_H
+
+#include <stddef.h>
+
+#include "raysift.h"
+
+typedef struct ray_source {
+    const rs_rays *soa;         /* one of the two is set */
+    const rs_ray_arrays *arrays;
+} ray_source;
+
+/* Floats of SoA workspace per ray of a chunk, for a ray_source with arrays. */
+#define RS_SOURCE_FLOATS_PER_RAY 8
+
+/* Value k of element i of an array at base with byte stride, as a float (float64:
+   rounded to nearest). */
+static inline float source_value(const void *base, ptrdiff_t stride, size_t i, int k, rs_real type)
+{
+    const char *p = (const char *)base + (ptrdiff_t)i * stride;
+    if (type == RS_REAL_FLOAT64) return (float)((const double *)(const void *)p)[k];
+    return ((const float *)(const void *)p)[k];
+}
+
+/* Rays [b, b + m) of r as SoA arrays in buf (8 * m floats): *out views them as rays 0..m-1. */
+static inline void source_transpose(const rs_ray_arrays *r, size_t b, size_t m, float *buf, rs_rays *out)
+{
+    float *a[8];
+    for (int k = 0; k < 8; k++) a[k] = buf + (size_t)k * m;
+    const float tn0 = r->tnear ? source_value(r->tnear, 0, 0, 0, r->type) : 0.0f;
+    const float tf0 = r->tfar ? source_value(r->tfar, 0, 0, 0, r->type) : __builtin_inff();
+    const int tn_each = r->tnear && r->tnear_stride, tf_each = r->tfar && r->tfar_stride;
+    for (size_t i = 0; i < m; i++) {
+        for (int k = 0; k < 3; k++) {
+            a[k][i] = source_value(r->org, r->org_stride, b + i, k, r->type);
+            a[3 + k][i] = source_value(r->dir, r->dir_stride, b + i, k, r->type);
+        }
+        a[6][i] = tn_each ? source_value(r->tnear, r->tnear_stride, b + i, 0, r->type) : tn0;
+        a[7][i] = tf_each ? source_value(r->tfar, r->tfar_stride, b + i, 0, r->type) : tf0;
+    }
+    *out = (rs_rays){ a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7] };
+}
+
+#endif /* RS_RAY_SOURCE_H */

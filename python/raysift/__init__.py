@@ -1,0 +1,17 @@
+"""raysift: exact SIMD ray stream tracing of triangle meshes, from numpy.
+
+    import numpy as np, raysift
+    scene = raysift.Scene(vertices, faces)              # (V, 3) floats, (F, 3) ints
+    hits = scene.intersect(origins, directions)         # t, prim (-1: miss), u, v
+    blocked = scene.occluded(origins, directions)       # bool per ray
+    every = scene.intersect_all(origins, directions)    # ray, t, prim, u, v (each crossing once)
+    inside = scene.contains(points)                     # bool per point (closed meshes)
+
+The conventions (float32 tracing, barycentrics, invalid rays) are in ``raysift.Scene``'s
+module docstring; the C API they wrap is include/raysift.h. ``raysift.trimesh`` holds a
+drop-in ray intersector for trimesh (imported only there).
+"""
+from ._scene import AllHits, Hits, Scene
+
+__version__ = "0.2.0"
+__all__ = ["Scene", "Hits", "AllHits", "__version__"]
