@@ -65,7 +65,7 @@ BENCH_SRC  := bench/timing.c bench/scene_pick.c
 BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency \
               $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling $(BUILD)/bench/rsbench-memory
 
-.PHONY: all deps check test test-unit test-asan test-portable bench install clean help
+.PHONY: all deps check test test-unit test-python test-asan test-portable bench install clean help
 .SECONDARY:
 EXTRA_TEST := $(BUILD)/tests/example_embed $(BUILD)/tests/header_cxx
 all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
@@ -75,6 +75,7 @@ help:
 	@echo "make check      the fast inner loop: build, run the test suite with smaller workloads"
 	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
+	@echo "make test-python  the Python package's tests and trimesh's ray tests, in $(VENV)"
 	@echo "make fuzz       libFuzzer targets (glTF, ray files, kernels), FUZZ_SECONDS each (default 60)"
 	@echo "make install    PREFIX=$(PREFIX) DESTDIR=...: header, libraries, raysift.pc, raysift"
 	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
@@ -142,6 +143,7 @@ $(BUILD)/tests/header_cxx: tests/header_cxx.cpp $(BUILD)/libraysift.a
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory test-unit
+	@$(MAKE) --no-print-directory test-python
 	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory bench QUICK=1
 	@$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=$(TEST_FUZZ_SECONDS)
@@ -160,6 +162,17 @@ test-portable:
 test-unit: all
 	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
 	$(BUILD)/tests/example_embed
+
+# The Python package (python/): installed the README's way into a venv the Makefile makes
+# (packages from PyPI, tools/pyenv.sh), its pytest suite (answers bit for bit the C
+# library's, against brute force and exact parity), then trimesh's own ray tests with its
+# intersector swapped in (python/trimesh_suite).
+VENV := $(BUILD)/venv
+test-python: $(BUILD)/libraysift.so $(BUILD)/raysift
+	@sh tools/pyenv.sh $(VENV)
+	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check ./python
+	cd python/tests && RAYSIFT=$(abspath $(BUILD)/raysift) $(abspath $(VENV))/bin/python -m pytest -q -p no:cacheprovider .
+	$(VENV)/bin/python python/trimesh_suite/run.py $(BUILD)/trimesh-sdist
 
 # The fast inner loop: no package check, no sanitizers, fuzzers or bench; the test suite
 # with its smaller workloads (RAYSIFT_FAST, as under the sanitizers).

@@ -5,6 +5,8 @@
 # Usage: tools/deps.sh (the argument, if any, is ignored: one list serves every target).
 set -eu
 pkgs="gcc g++ make libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev pkg-config perl gnuplot-nox"
+# the Python package's tests and bench: a venv (packages from PyPI, tools/pyenv.sh)
+pkgs="$pkgs python3 python3-venv"
 # fuzzing (make fuzz, part of make test): clang with its libFuzzer runtime
 pkgs="$pkgs clang-14 libclang-rt-14-dev"
 missing=""
