@@ -235,7 +235,9 @@ RS_API rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t
    unused slots get the miss record, and counts[i] is its total number of hits (more than
    max_hits when some were left out: the nearest are kept). Both faces count; a triangle is
    hit at most once per ray. flags: 0 or RS_ALL_EXACTLY_ONCE. From opt: isect,
-   robust_bounds and threads (one walk serves every kernel and width). hits may be NULL
+   robust_bounds, threads, and kernel and width: the wide kernels (the default) walk
+   their wide tree, one ray against W child boxes at a time, the others the binary tree;
+   the records are the same, bit for bit. hits may be NULL
    when max_hits is 0. Invalid rays have no hits. Thread-safe. Returns RS_ERR_ARGUMENT
    (writing nothing) for NULL pointers, unknown flags or options, RS_ALL_EXACTLY_ONCE with
    Moller-Trumbore, or n * max_hits beyond SIZE_MAX; RS_ERR_NO_MEMORY if the tree cannot

@@ -212,14 +212,32 @@ rs_status rs_trace_any(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
     return trace(s, &src, n, hits, opt, 1);
 }
 
-/* The all-hits walk on rays [b, e) of src (transposed into buf when not SoA). */
-static void all_chunk(const rs_scene *s, const rs_node *nodes, const ray_source *src, size_t b, size_t e,
-                      size_t max_hits, rs_hit *hits, uint32_t *counts, int robust, int mt, int once, float *buf)
+/* Which all-hits walk runs: over the wide tree of a width (wide != NULL), else over the
+   binary tree; the same records either way (trace/all_wide.c). */
+typedef struct all_walk {
+    const rs_node *nodes;
+    const rs_wbvh *wide;
+    unsigned width;
+    int robust, mt, once;
+} all_walk;
+
+static void all_run(const all_walk *w, const rs_scene *s, const rs_rays *r, size_t b, size_t e, size_t max_hits,
+                    rs_hit *hits, uint32_t *counts)
 {
-    if (src->soa) { rs_all_hits_w1(s, nodes, src->soa, b, e, max_hits, hits, counts, robust, mt, once); return; }
+    if (!w->wide) { rs_all_hits_w1(s, w->nodes, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once); return; }
+    void (*fn)(const rs_scene *, const rs_wbvh *, const rs_rays *, size_t, size_t, size_t, rs_hit *, uint32_t *, int,
+               int, int) = w->width == 4 ? rs_all_hits_wide_w4 : w->width == 8 ? rs_all_hits_wide_w8 : rs_all_hits_wide_w16;
+    fn(s, w->wide, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once);
+}
+
+/* The all-hits walk on rays [b, e) of src (transposed into buf when not SoA). */
+static void all_chunk(const all_walk *w, const rs_scene *s, const ray_source *src, size_t b, size_t e,
+                      size_t max_hits, rs_hit *hits, uint32_t *counts, float *buf)
+{
+    if (src->soa) { all_run(w, s, src->soa, b, e, max_hits, hits, counts); return; }
     rs_rays r;
     source_transpose(src->arrays, b, e - b, buf, &r);
-    rs_all_hits_w1(s, nodes, &r, 0, e - b, max_hits, hits ? hits + b * max_hits : NULL, counts + b, robust, mt, once);
+    all_run(w, s, &r, 0, e - b, max_hits, hits ? hits + b * max_hits : NULL, counts + b);
 }
 
 /* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
@@ -235,9 +253,13 @@ static rs_status all_hits(const rs_scene *s, const ray_source *src, size_t n, si
     if (st != RS_OK) return st;
     const int once = (flags & RS_ALL_EXACTLY_ONCE) != 0, mt = o.isect == RS_ISECT_MOLLER_TRUMBORE;
     if ((flags & ~RS_ALL_EXACTLY_ONCE) || (once && mt)) return RS_ERR_ARGUMENT;
-    const rs_node *nodes = NULL;
-    if (s->tri_count > 0 && n > 0 && !(nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
-    const int robust = o.robust_bounds != 0;
+    /* the wide kernels' walk over their tree (built now if this is its first use), the
+       other kernels' over the binary tree */
+    all_walk w = { NULL, NULL, o.width, o.robust_bounds != 0, mt, once };
+    if (s->tri_count > 0 && n > 0) {
+        if (wide_kind(o.kernel)) w.wide = rs_scene_wide(s, o.width);
+        if (!w.wide && !(w.nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
+    }
     const size_t chunk = 1024;
     const int parallel = o.threads > 1 && n > chunk;
     float *buf;
@@ -250,13 +272,13 @@ static rs_status all_hits(const rs_scene *s, const ray_source *src, size_t n, si
 #pragma omp for schedule(dynamic, 1)
             for (long c = 0; c < nchunks; c++) {
                 size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-                all_chunk(s, nodes, src, b, e, max_hits, hits, counts, robust, mt, once, mine);
+                all_chunk(&w, s, src, b, e, max_hits, hits, counts, mine);
             }
         }
     } else {
         for (long c = 0; c < nchunks; c++) {
             size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            all_chunk(s, nodes, src, b, e, max_hits, hits, counts, robust, mt, once, buf);
+            all_chunk(&w, s, src, b, e, max_hits, hits, counts, buf);
         }
     }
     free(buf);

@@ -77,6 +77,16 @@ static inline void rs_hit_miss(rs_hit *h)
 void rs_all_hits_w1(const rs_scene *s, const rs_node *nodes, const rs_rays *rays, size_t begin, size_t end,
                     size_t max_hits, rs_hit *hits, uint32_t *counts, int robust, int mt, int once);
 
+/* The same over the wide tree of arity W (trace/all_wide.c, one per width): the same
+   records, bit for bit, one ray against W child boxes at a time. */
+#define RS_DECLARE_ALL_WIDE_(W)                                                                  \
+    void rs_all_hits_wide_w##W(const rs_scene *s, const rs_wbvh *tree, const rs_rays *rays, size_t begin, \
+                               size_t end, size_t max_hits, rs_hit *hits, uint32_t *counts, int robust,  \
+                               int mt, int once);
+RS_DECLARE_ALL_WIDE_(4)
+RS_DECLARE_ALL_WIDE_(8)
+RS_DECLARE_ALL_WIDE_(16)
+
 /* Filter primitive exported for the tests (trace/filter_check.c, one per width): keeps
    the elements of in[0..n) whose key[element] < threshold, in order, into out (room for
    n + 16); hardware selects the hardware compress path (if the target has one) or the

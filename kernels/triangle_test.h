@@ -134,17 +134,13 @@ static inline vmask tri_moller_trumbore(const vray *r, vfloat tfar, const float 
     return tri_moller_trumbore_v(r, tfar, q, t_out, u_out, v_out);
 }
 
-#if RS_W == 1
-/* Sign of an edge function e at the ray's point (the origin of the sheared 2-D plane)
-   moved by (eps, eps^2), eps -> 0+: the sign of e where it is not 0, else of its x
-   gradient gx, else of its y gradient gy (0 only for a degenerate edge). gx and gy are
+/* The sign of an edge function e at the ray's point (the origin of the sheared 2-D plane)
+   moved by (eps, eps^2), eps -> 0+, as a value of that sign: e where it is not 0, else its
+   x gradient gx, else its y gradient gy (0 only for a degenerate edge). gx and gy are
    differences of two floats, whose signs are exact. */
-static inline int perturbed_sign(float e, float gx, float gy)
+static inline vfloat perturbed_sign(vfloat e, vfloat gx, vfloat gy)
 {
-    if (e != 0.0f) return e > 0.0f ? 1 : -1;
-    if (gx != 0.0f) return gx > 0.0f ? 1 : -1;
-    if (gy != 0.0f) return gy > 0.0f ? 1 : -1;
-    return 0;
+    return vsel(e != 0.0f, e, vsel(gx != 0.0f, gx, gy));
 }
 
 /* The watertight test with the exactly-once rule (rs_trace_all's RS_ALL_EXACTLY_ONCE,
@@ -156,33 +152,48 @@ static inline int perturbed_sign(float e, float gx, float gy)
  * projection contains it: a ray crossing a closed surface through a shared edge or vertex
  * counts that crossing once, and one grazing a silhouette counts it 0 or 2 times. Exact
  * because each edge function that rounds to zero is recomputed in double (exact for
- * products of floats) and the gradients' signs are exact. One ray, one triangle (W = 1). */
-static inline int tri_watertight_once(const vray *r, float tfar, const float *p, float *t_out,
-                                      float *u_out, float *v_out)
+ * products of floats) and the gradients' signs are exact. It accepts a subset of what
+ * tri_watertight_v accepts (the same U, V, W, det and t; only zero edge functions decide
+ * differently), with the same t, u, v. One triangle per lane, as tri_watertight_v. */
+static inline vmask tri_watertight_once_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out,
+                                          vfloat *u_out, vfloat *v_out)
 {
     const sheared_tri q = shear_triangle(r, p); /* the plain test's vertices, exactly */
-    const float ax = q.ax, ay = q.ay, az = q.az, bx = q.bx, by = q.by, bz = q.bz;
-    const float cx = q.cx, cy = q.cy, cz = q.cz;
-    float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
-    if (U == 0.0f) U = edge_exact(cx, by, cy, bx);
-    if (V == 0.0f) V = edge_exact(ax, cy, ay, cx);
-    if (W == 0.0f) W = edge_exact(bx, ay, by, ax);
+    const vfloat ax = q.ax, ay = q.ay, az = q.az, bx = q.bx, by = q.by, bz = q.bz;
+    const vfloat cx = q.cx, cy = q.cy, cz = q.cz;
+    vfloat U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
+    if (vany((U == 0.0f) | (V == 0.0f) | (W == 0.0f))) {
+        for (int i = 0; i < RS_W; i++) {
+            if (VLANE(U, i) == 0.0f) VLANE(U, i) = edge_exact(VLANE(cx, i), VLANE(by, i), VLANE(cy, i), VLANE(bx, i));
+            if (VLANE(V, i) == 0.0f) VLANE(V, i) = edge_exact(VLANE(ax, i), VLANE(cy, i), VLANE(ay, i), VLANE(cx, i));
+            if (VLANE(W, i) == 0.0f) VLANE(W, i) = edge_exact(VLANE(bx, i), VLANE(ay, i), VLANE(by, i), VLANE(ax, i));
+        }
+    }
     /* U(q) = (cx - qx)(by - qy) - (cy - qy)(bx - qx): gradient (cy - by, bx - cx); V, W alike */
-    const int su = perturbed_sign(U, cy - by, bx - cx);
-    const int sv = perturbed_sign(V, ay - cy, cx - ax);
-    const int sw = perturbed_sign(W, by - ay, ax - bx);
-    if (su == 0 || su != sv || su != sw) return 0;
-    const float det = U + V + W;
-    if (det == 0.0f) return 0;
-    const float T = U * (r->sz * az) + V * (r->sz * bz) + W * (r->sz * cz);
-    const float t = T / det;
-    if (!(t > r->tnear && t <= tfar)) return 0;
-    const float inv = 1.0f / det;
+    const vfloat su = perturbed_sign(U, cy - by, bx - cx);
+    const vfloat sv = perturbed_sign(V, ay - cy, cx - ax);
+    const vfloat sw = perturbed_sign(W, by - ay, ax - bx);
+    const vfloat det = U + V + W;
+    vmask hit = (((su > 0.0f) & (sv > 0.0f) & (sw > 0.0f)) | ((su < 0.0f) & (sv < 0.0f) & (sw < 0.0f))) &
+                (det != 0.0f);
+    if (!vany(hit)) return hit;
+    const vfloat T = U * (r->sz * az) + V * (r->sz * bz) + W * (r->sz * cz);
+    const vfloat t = T / det;
+    const vfloat inv = 1.0f / det;
+    hit = hit & (t > r->tnear) & (t <= tfar);
     *t_out = t;
     *u_out = V * inv;
     *v_out = W * inv;
-    return 1;
+    return hit;
 }
-#endif
+
+/* The uniform form of tri_watertight_once_v: one triangle against W rays. */
+static inline vmask tri_watertight_once(const vray *r, vfloat tfar, const float *p, vfloat *t_out,
+                                        vfloat *u_out, vfloat *v_out)
+{
+    vfloat q[9];
+    for (int k = 0; k < 9; k++) q[k] = vsplat(p[k]);
+    return tri_watertight_once_v(r, tfar, q, t_out, u_out, v_out);
+}
 
 #endif /* RS_TRIANGLE_TEST_H */

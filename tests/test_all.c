@@ -11,6 +11,9 @@
  *     a crossing twice, shown as a diagnostic); from inside, once;
  *   - points inside: random points and points whose +x ray runs exactly through grid
  *     vertices and along grid edges agree with the exact inside test of the convex solid;
+ *   - the walk over the wide tree (wide kernels, the default) at W = 4, 8, 16 gives the
+ *     records of the walk over the binary tree (the other kernels), bit for bit, with each
+ *     test, on the random and on the adversarial rays;
  *   - bad arguments are refused. */
 #include <math.h>
 #include <stdio.h>
@@ -59,6 +62,36 @@ static int brute(const scene_data *sd, size_t k, const double o[3], const double
     return 0;
 }
 
+/* rs_trace_all over the wide tree at every width = over the binary tree (the scalar
+   kernel's), records and counts, for the plain test, the exactly-once rule and
+   Moller-Trumbore. */
+static void check_walks(const char *name, const rs_scene *s, const rs_rays *r, size_t n)
+{
+    const size_t cap = 6;
+    rs_hit *want = malloc(n * cap * sizeof *want), *got = malloc(n * cap * sizeof *got);
+    uint32_t *wc = malloc(n * sizeof *wc), *gc = malloc(n * sizeof *gc);
+    int bad = 0, runs = 0;
+    for (int test = 0; test < 3; test++) {
+        const unsigned flags = test == 1 ? RS_ALL_EXACTLY_ONCE : 0;
+        rs_options o;
+        rs_options_default(&o);
+        o.threads = 2;
+        o.isect = test == 2 ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
+        o.kernel = RS_KERNEL_SCALAR;
+        bad += rs_trace_all(s, r, n, cap, want, wc, flags, &o) != RS_OK;
+        for (unsigned w = 4; w <= 16; w *= 2) {
+            o.kernel = RS_KERNEL_WIDE;
+            o.width = w;
+            bad += rs_trace_all(s, r, n, cap, got, gc, flags, &o) != RS_OK || memcmp(want, got, n * cap * sizeof *got) ||
+                   memcmp(wc, gc, n * sizeof *gc);
+            runs++;
+        }
+    }
+    ok(bad == 0, "%s: all hits over the wide tree (W = 4, 8, 16; plain, exactly once, Moller-Trumbore) = over the binary tree (%d of %d differ)",
+       name, bad, runs);
+    free(want); free(got); free(wc); free(gc);
+}
+
 static void check_against_brute(const char *spec, size_t nrays)
 {
     scene_data sd;
@@ -74,6 +107,7 @@ static void check_against_brute(const char *spec, size_t nrays)
     rs_options o;
     rs_options_default(&o);
     o.threads = 2;
+    check_walks(spec, s, &r, rb.count);
     ok(rs_trace_all(s, &r, rb.count, cap, h, cnt, 0, &o) == RS_OK, "%s: rs_trace_all runs", spec);
     ok(rs_trace_all(s, &r, rb.count, 2, h2, cnt2, 0, &o) == RS_OK && rs_count_crossings(s, &r, rb.count, cnt3, 0, &o) == RS_OK,
        "%s: with 2 slots per ray, and counts only", spec);
@@ -147,6 +181,7 @@ static void check_once(const char *name, const scene_data *sd, const double cent
         if (plain[i] > 2) plain_more++;
         if (plain[i] & 1) plain_odd++;
     }
+    check_walks(name, s, &r, rb->count);
     ok(odd == 0, "%s: exactly once: every one of %zu rays through shared vertices and edges from outside crosses an even number of times (%zu odd)",
        name, rb->count, odd);
     ok(not_two == 0 || !convex, "%s: ... twice, the mesh being convex in float (%zu not)", name, not_two);

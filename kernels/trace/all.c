@@ -7,38 +7,9 @@
  * Compiled once, at W = 1, beside the scalar reference whose box and triangle tests it
  * shares. */
 #include "kernels.h"
+#include "all_sink.h"
 #include "box_test.h"
 #include "triangle_test.h"
-
-/* Where one ray's hits go: cap records, count all. */
-typedef struct all_sink {
-    rs_hit *hits;
-    size_t cap;
-    uint32_t count;
-} all_sink;
-
-static inline int hit_before(float t, uint32_t prim, const rs_hit *h)
-{
-    return t < h->t || (t == h->t && prim < h->prim);
-}
-
-/* Counts the hit and keeps it if it is among the cap nearest so far (insertion). */
-static void sink_add(all_sink *k, float t, float u, float v, uint32_t prim)
-{
-    const size_t held = k->count < k->cap ? k->count : k->cap;
-    if (k->count < UINT32_MAX) k->count++;
-    if (k->cap == 0) return;
-    size_t j = held;
-    if (held == k->cap) { /* full: the new hit replaces the farthest, if nearer */
-        if (!hit_before(t, prim, &k->hits[held - 1])) return;
-        j = held - 1;
-    }
-    while (j > 0 && hit_before(t, prim, &k->hits[j - 1])) {
-        k->hits[j] = k->hits[j - 1];
-        j--;
-    }
-    k->hits[j] = (rs_hit){ t, u, v, prim };
-}
 
 /* The hits of ray i into *k (caller t). */
 static void all_one(const rs_scene *s, const rs_node *nodes, const rs_rays *rays, size_t i, int robust,
@@ -80,6 +51,6 @@ void rs_all_hits_w1(const rs_scene *s, const rs_node *nodes, const rs_rays *rays
         all_sink k = { hits ? hits + i * max_hits : NULL, hits ? max_hits : 0, 0 };
         all_one(s, nodes, rays, i, robust, mt, once, &k);
         counts[i] = k.count;
-        for (size_t j = k.count; j < k.cap; j++) rs_hit_miss(&k.hits[j]);
+        sink_finish(&k);
     }
 }

@@ -303,30 +303,29 @@ class Scene:
         n = rays.n
         cap = max_hits if max_hits is not None else _ALL_FIRST_CAP
         counts = np.zeros(n, np.uint32)
-        hits = np.empty((n, cap), _lib.HIT_DTYPE) if cap else None
-        self._trace_all(rays, cap, hits, counts, flags, options)
+        # the records as (n, cap, 4) float32 (t, u, v, prim's bits): plain arrays index fast
+        h = np.empty((n, cap, 4), np.float32) if cap else None
+        self._trace_all(rays, cap, h, counts, flags, options)
+        kept = np.minimum(counts, cap).astype(np.int64)
+        need = counts.astype(np.int64) if max_hits is None else kept
+        start = np.cumsum(need) - need
+        out = np.empty((int(need.sum()), 4), np.float32)
+        if cap:
+            ri, sj = np.nonzero(np.arange(cap)[None, :] < kept[:, None])
+            out[start[ri] + sj] = h[ri, sj]
         if max_hits is None:
             # rays with more hits than the first pass kept: once more with room for all
             more = np.nonzero(counts > cap)[0]
             if more.size:
                 cap2 = int(counts[more].max())
-                sub = rays.subset(more)
-                h2 = np.empty((more.size, cap2), _lib.HIT_DTYPE)
+                h2 = np.empty((more.size, cap2, 4), np.float32)
                 c2 = np.zeros(more.size, np.uint32)
-                self._trace_all(sub, cap2, h2, c2, flags, options)
-                wide = np.empty((n, cap2), _lib.HIT_DTYPE)
-                wide[:, :cap] = hits
-                wide[:, cap:]["prim"] = _lib.RS_INVALID
-                wide[more] = h2
-                hits, cap = wide, cap2
-        kept = np.minimum(counts, cap) if cap else np.zeros(n, np.uint32)
-        if cap == 0:
-            e = np.zeros(0, np.float32)
-            return np.zeros(0, np.int64), e, np.zeros(0, np.int64), e.copy(), e.copy()
-        mask = np.arange(cap)[None, :] < kept[:, None]
-        flat = hits[mask]
-        ray = np.repeat(index.astype(np.int64), kept.astype(np.int64))
-        return ray, flat["t"].copy(), flat["prim"].astype(np.int64), flat["u"].copy(), flat["v"].copy()
+                self._trace_all(rays.subset(more), cap2, h2, c2, flags, options)
+                ri, sj = np.nonzero(np.arange(cap2)[None, :] < c2.astype(np.int64)[:, None])
+                out[start[more][ri] + sj] = h2[ri, sj]
+        ray = np.repeat(index.astype(np.int64), need)
+        prim = out[:, 3].view(np.uint32).astype(np.int64)
+        return ray, out[:, 0].copy(), prim, out[:, 1].copy(), out[:, 2].copy()
 
 
 # intersect_all: rays per batch (bounds the slots' memory), and the slots per ray of the
