@@ -14,12 +14,14 @@ if [ "$MODE" = quick ]; then
   EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48; ERR_RES=128
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
+  PY_RES=64; PY_SCENES="cornellbox-glossy"
 else
   EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
   # forests up to 16M triangles: at about 400 bytes per triangle at the peak (the mesh,
   # both libraries' scenes and Embree's build) the largest fits 24 GiB with room to spare
   SCALE_N="10000 100000 1000000 4000000 16000000"; SCALE_RAYS=1000000; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
+  PY_RES=1024; PY_SCENES="cornellbox-glossy conference sibenik dragon"
 fi
 T0=$(date +%s)
 stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
@@ -30,21 +32,21 @@ case "$assets" in
   *) ABSENT=0 ;;
 esac
 
-stamp "1/6 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
+stamp "1/7 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
 # shellcheck disable=SC2086
 "$B/rsbench-efficiency" "$OUT/efficiency.csv" "$EFF_RES" "$EFF_SPP" "$EFF_STRIDE" $SCENES > "$OUT/efficiency.txt"
-stamp "2/6 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
+stamp "2/7 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
-stamp "3/6 speed against error"
+stamp "3/7 speed against error"
 "$B/rsbench-error" "$OUT/error.csv" "$OUT/error_holes.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
-stamp "4/6 memory and build"
+stamp "4/7 memory and build"
 # shellcheck disable=SC2086
 "$B/rsbench-memory" "$OUT/memory.csv" "$RUNS" $SCENES > "$OUT/memory.txt"
-stamp "5/6 scaling: forests up to $(echo $SCALE_N | awk '{print $NF}') triangles, $SCALE_RAYS random rays"
+stamp "5/7 scaling: forests up to $(echo $SCALE_N | awk '{print $NF}') triangles, $SCALE_RAYS random rays"
 # shellcheck disable=SC2086
 "$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_stream.csv" "$OUT/scaling_length.csv" "$SCALE_RAYS" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
-stamp "6/6 pictures"
+stamp "6/7 pictures"
 for s in $SCENES; do
   name=$(echo "$s" | tr ':' '_')
   "$BUILD/raysift" render --scene "$s" --res "$PIC_RES" --spp "$PIC_SPP" --out "$OUT/render_$name.png" --quiet 2>/dev/null ||
@@ -52,6 +54,13 @@ for s in $SCENES; do
 done
 "$BUILD/raysift" render --scene "$LEN_SCENE" --res "$PIC_RES" --spp 1 --out "$OUT/render_tmp.png" --heatmap-out "$OUT/heatmap_$LEN_SCENE.png" --quiet 2>/dev/null || true
 rm -f "$OUT/render_tmp.png"
+
+stamp "7/7 Python: the raysift package against embreex and trimesh, ${PY_RES}x${PY_RES} bounce rays"
+# the package installed the README's way into the venv make test uses (tools/pyenv.sh)
+sh tools/pyenv.sh "$BUILD/venv"
+"$BUILD/venv/bin/python" -m pip install -q --disable-pip-version-check ./python
+# shellcheck disable=SC2086
+"$BUILD/venv/bin/python" bench/python.py "$OUT/python.csv" "$OUT/python.md" "$BUILD/raysift" "$PY_RES" "$RUNS" $PY_SCENES
 
 # diffuse closest hit: per scene the best raysift backend and the best Embree call at 2
 # threads (rbest, ebest), and every backend's Mrays/s at each thread count (v)
@@ -254,6 +263,12 @@ echo
 echo "\`raysift render --res $PIC_RES --spp $PIC_SPP\` of each scene, and the traversal-cost heatmap (box tests of each pixel's single-ray traversal, blue few, red many):"
 echo
 for f in "$OUT"/render_*.png "$OUT"/heatmap_*.png; do [ -f "$f" ] && echo "![$(basename "$f" .png)]($(basename "$f"))"; done
+echo
+echo "## 7. Python: the raysift package against embreex and trimesh"
+echo
+echo "\`bench/python.py\` (issue 18's targets, on the conference's bounce rays: \`intersect\` at least 3x embreex's closest, \`occluded\` 2x embreex's occluded, \`intersect_all\` 30x trimesh's multiple hits, the trimesh adapter's \`intersects_first\` 5x trimesh's embreex one, each exact where those are not). The speed-up column: raysift's fastest call for that query over the row's."
+echo
+cat "$OUT/python.md"
 echo
 } > "$R"
 

@@ -308,21 +308,20 @@ class Scene:
         self._trace_all(rays, cap, h, counts, flags, options)
         kept = np.minimum(counts, cap).astype(np.int64)
         need = counts.astype(np.int64) if max_hits is None else kept
-        start = np.cumsum(need) - need
-        out = np.empty((int(need.sum()), 4), np.float32)
-        if cap:
-            ri, sj = np.nonzero(np.arange(cap)[None, :] < kept[:, None])
-            out[start[ri] + sj] = h[ri, sj]
+        # the kept slots, ray-major (boolean indexing keeps row order)
+        out = h[np.arange(cap)[None, :] < kept[:, None]] if cap else np.zeros((0, 4), np.float32)
         if max_hits is None:
-            # rays with more hits than the first pass kept: once more with room for all
+            # rays with more hits than the first pass kept: once more with room for all,
+            # their further hits inserted after their first cap
             more = np.nonzero(counts > cap)[0]
             if more.size:
                 cap2 = int(counts[more].max())
                 h2 = np.empty((more.size, cap2, 4), np.float32)
                 c2 = np.zeros(more.size, np.uint32)
                 self._trace_all(rays.subset(more), cap2, h2, c2, flags, options)
-                ri, sj = np.nonzero(np.arange(cap2)[None, :] < c2.astype(np.int64)[:, None])
-                out[start[more][ri] + sj] = h2[ri, sj]
+                extra = h2[:, cap:][np.arange(cap, cap2)[None, :] < c2.astype(np.int64)[:, None]]
+                at = np.repeat(np.cumsum(kept)[more], c2.astype(np.int64) - cap)
+                out = np.insert(out, at, extra, axis=0)
         ray = np.repeat(index.astype(np.int64), need)
         prim = out[:, 3].view(np.uint32).astype(np.int64)
         return ray, out[:, 0].copy(), prim, out[:, 1].copy(), out[:, 2].copy()

@@ -5,8 +5,10 @@ It has the interface of trimesh's own intersectors (``trimesh.ray.ray_pyembree``
 their semantics where they are defined, exactly where those are not:
 
 - Hits are at ``t >= 0`` along the ray (a ray whose origin lies exactly on a face reports
-  that face, as trimesh's embree intersector does and trimesh's tests expect), with
-  directions unitized as trimesh does (a zero direction hits nothing).
+  that face, as trimesh's embree intersector does and trimesh's tests expect). Directions
+  are traced as given (trimesh unitizes them first; which triangles a ray meets does not
+  depend on its length, and rounding a unitized direction to float32 would move the ray
+  off the point it was aimed at); a zero direction hits nothing.
 - ``multiple_hits=True`` lists every crossing of the ray exactly once (raysift's
   exactly-once rule: a ray through an edge or vertex shared by the triangles it crosses
   lists that crossing at one of them; a ray grazing a silhouette lists it 0 or 2 times), in
@@ -41,15 +43,6 @@ from ._scene import Scene
 _TNEAR = -np.nextafter(np.float32(0), np.float32(1))
 
 
-def _unitize(d: np.ndarray) -> np.ndarray:
-    """Rows scaled to unit length (zero rows stay zero), as trimesh.util.unitize."""
-    norm = np.sqrt((d * d).sum(axis=1))
-    out = np.zeros_like(d)
-    ok = norm > 0
-    out[ok] = d[ok] / norm[ok, None]
-    return out
-
-
 class RayMeshIntersector:
     """trimesh's ray intersector interface on raysift (see the module docstring)."""
 
@@ -82,7 +75,7 @@ class RayMeshIntersector:
             if o.size == 0:
                 return np.zeros((0, 3)), np.zeros((0, 3))
             raise ValueError(f"rays must be (n, 3), not {o.shape}")
-        return o, _unitize(d)
+        return o, d
 
     def intersects_first(self, ray_origins: ArrayLike, ray_directions: ArrayLike) -> NDArray[np.int64]:
         """Index of the first triangle each ray hits (t >= 0), or -1: (n,) int64."""
@@ -115,9 +108,10 @@ class RayMeshIntersector:
                 cap = 0
             a = scene.intersect_all(o - shift, d, tnear=_TNEAR, max_hits=cap, exactly_once=True, **self._options)
             # trimesh's order: by depth (the k-th hit of each ray), then by ray
+            # (a's hits are sorted by ray: a stable sort by depth keeps rays in order)
             first = np.r_[0, np.flatnonzero(np.diff(a.ray)) + 1] if len(a.ray) else np.zeros(0, np.int64)
             depth = np.arange(len(a.ray)) - np.repeat(first, np.diff(np.r_[first, len(a.ray)]))
-            order = np.lexsort((a.ray, depth))
+            order = np.argsort(depth, kind="stable")
             index_ray, index_tri, t = a.ray[order], a.prim[order], a.t[order]
         if not return_locations:
             return index_tri, index_ray
