@@ -110,10 +110,11 @@ const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok)
 }
 
 rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
-                         int quiet)
+                         unsigned flags)
 {
     char err[1024];
-    if (scene_load(arg, sd, quiet, err, sizeof err) != 0) cli_fail(cmd, "%s", err);
+    const int quiet = (flags & SCENE_QUIET) != 0;
+    if (scene_load(arg, sd, flags, err, sizeof err) != 0) cli_fail(cmd, "%s", err);
     rs_build_options bo;
     rs_build_options_default(&bo);
     bo.threads = threads ? threads : 2;

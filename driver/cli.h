@@ -36,10 +36,11 @@ typedef struct cli_kernel {
 /* The entry named s, or a failure listing the names (embree-plain only if plain_ok). */
 const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok);
 
-/* Loads a scene argument and builds the library scene; fails with exit 2 on any error.
-   warn_drops prints how many triangles were dropped. */
+/* Loads a scene argument (flags: SCENE_QUIET, SCENE_LENIENT of scene_data.h) and builds
+   the library scene; fails with exit 2 on any error. Unless quiet, warns how many
+   triangles the library dropped. */
 rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
-                         int quiet);
+                         unsigned flags);
 
 
 int cmd_trace(int argc, char **argv);

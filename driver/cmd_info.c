@@ -6,7 +6,7 @@
 
 static void usage(void)
 {
-    printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W]\n"
+    printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W] [--lenient]\n"
            "\n"
            "Loads SCENE (a .glb/.gltf file, a manifest name, or proc:SPEC), builds its BVH and\n"
            "prints triangle counts (kept, dropped, degenerate), the bounding box, memory of the\n"
@@ -18,18 +18,22 @@ static void usage(void)
            "  --threads N   BVH build threads, 1..256 (default 2)\n"
            "  --leaf N      largest BVH leaf, 1..255 (default 4)\n"
            "  --kernel K    scalar|stream|packet|wide|wide-packet (default wide, the library's default)\n"
-           "  --width W     4, 8 or 16 (default: the library's, 16 where built for AVX-512, else 8)\n");
+           "  --width W     4, 8 or 16 (default: the library's, 16 where built for AVX-512, else 8)\n"
+           "  --lenient     load what can be read of a damaged scene file and report what was\n"
+           "                skipped; default: refuse it\n");
 }
 
 int cmd_info(int argc, char **argv)
 {
     const char *scene = NULL;
     unsigned threads = 2, leaf = 4;
+    int lenient = 0;
     rs_options to;
     rs_options_default(&to);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
+        else if (!strcmp(a, "--lenient")) lenient = 1;
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--leaf")) leaf = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 255);
         else if (!strcmp(a, "--kernel")) {
@@ -46,7 +50,7 @@ int cmd_info(int argc, char **argv)
     if (!scene) cli_fail("info", "no scene given (see 'raysift info --help')");
     scene_data sd;
     char err[1024];
-    if (scene_load(scene, &sd, 0, err, sizeof err) != 0) cli_fail("info", "%s", err);
+    if (scene_load(scene, &sd, lenient ? SCENE_LENIENT : 0u, err, sizeof err) != 0) cli_fail("info", "%s", err);
     rs_build_options bo;
     rs_build_options_default(&bo);
     bo.threads = threads;
@@ -68,6 +72,7 @@ int cmd_info(int argc, char **argv)
     printf("materials:        %zu\n", sd.material_count);
     printf("normals:          %s\n", sd.normals ? "per vertex" : "none (face normals)");
     if (sd.skipped_primitives) printf("skipped:          %zu point/line primitives\n", sd.skipped_primitives);
+    if (sd.skipped_unreadable) printf("skipped (lenient): %zu unreadable parts (the warnings name them)\n", sd.skipped_unreadable);
     printf("bounds:           (%g, %g, %g) .. (%g, %g, %g)\n", in.bounds_min[0], in.bounds_min[1],
            in.bounds_min[2], in.bounds_max[0], in.bounds_max[1], in.bounds_max[2]);
     double per = kept ? 1.0 / (double)kept : 0.0;

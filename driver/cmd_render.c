@@ -46,6 +46,8 @@ static void usage(void)
            "  --region-stride K  render only every K-th 64x64 region (scan order), 1..64 (default 1:\n"
            "                     all); the bench's efficiency table uses 2 at 1024x1024\n"
            "  --quiet            no progress and no summary\n"
+           "  --lenient          load what can be read of a damaged scene file (skipped parts\n"
+           "                     counted, one warning per kind); default: refuse it\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments, unreadable scenes or unwritable output.\n");
 }
@@ -91,7 +93,7 @@ int cmd_render(int argc, char **argv)
     c.threads = 2;
     c.seed = 1;
     c.robust = 1;
-    int quiet = 0, have[4] = { 0, 0, 0, 0 }, isect = 0, bnd = 0;
+    int quiet = 0, have[4] = { 0, 0, 0, 0 }, isect = 0, bnd = 0, lenient = 0;
     camera cam = { { 0, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 }, 60 };
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -134,6 +136,7 @@ int cmd_render(int argc, char **argv)
         else if (!strcmp(a, "--stats")) c.stats = 1;
         else if (!strcmp(a, "--region-stride")) c.tile_stride = (int)cli_uint("render", a, cli_value("render", argc, argv, &i), 1, 64);
         else if (!strcmp(a, "--quiet")) quiet = 1;
+        else if (!strcmp(a, "--lenient")) lenient = 1;
         else cli_fail("render", "unknown option '%s' (see 'raysift render --help')", a);
     }
     if (!scene) cli_fail("render", "--scene is required (see 'raysift render --help')");
@@ -149,7 +152,8 @@ int cmd_render(int argc, char **argv)
 
     scene_data sd;
     if (!quiet) fprintf(stderr, "raysift render: loading %s and building the BVH\n", scene);
-    rs_scene *s = cli_load_scene("render", scene, &sd, c.threads, quiet);
+    rs_scene *s = cli_load_scene("render", scene, &sd, c.threads,
+                                 (quiet ? SCENE_QUIET : 0u) | (lenient ? SCENE_LENIENT : 0u));
     if (!sd.has_camera && !have[0]) cli_fail("render", "%s has no camera: give --eye and --at", scene);
     c.cam = sd.has_camera ? sd.cam : cam;
     if (have[0]) memcpy(c.cam.eye, cam.eye, sizeof cam.eye);

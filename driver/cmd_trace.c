@@ -52,6 +52,8 @@ static void usage(void)
            "  --repeat N         trace N times (1..1000, default 1); the summary gives the median\n"
            "                     time (the first run includes building a wide tree, if any)\n"
            "  --quiet            no summary line on stderr\n"
+           "  --lenient          load what can be read of a damaged scene file (skipped parts\n"
+           "                     counted, one warning per kind); default: refuse it\n"
            "\n"
            "Exit status: 0 on success, 2 on bad arguments or unreadable/unwritable files.\n",
            d.width, RS_STREAM_SIZE_DEFAULT, RS_SINGLE_BELOW_DEFAULT);
@@ -69,7 +71,7 @@ int cmd_trace(int argc, char **argv)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
     const cli_kernel *kern = cli_kernel_parse("trace", "wide", 1);
-    int isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0;
+    int isect = 0, bnd = 0, any = 0, quiet = 0, emode = 0, ecall = EMBREE_1, stats = 0, lenient = 0;
     rs_options defaults;
     rs_options_default(&defaults);
     unsigned threads = 2, width = defaults.width, repeat = 1;
@@ -104,6 +106,7 @@ int cmd_trace(int argc, char **argv)
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--repeat")) repeat = (unsigned)cli_uint("trace", a, cli_value("trace", argc, argv, &i), 1, 1000);
         else if (!strcmp(a, "--quiet")) quiet = 1;
+        else if (!strcmp(a, "--lenient")) lenient = 1;
         else cli_fail("trace", "unknown option '%s' (see 'raysift trace --help')", a);
     }
     if (!scene || !in || !out) cli_fail("trace", "--scene, --rays and --out are required (see 'raysift trace --help')");
@@ -117,6 +120,7 @@ int cmd_trace(int argc, char **argv)
     scene_data sd;
     rs_scene *s = NULL;
     embree_ref *e = NULL;
+    const unsigned load_flags = (quiet ? SCENE_QUIET : 0u) | (lenient ? SCENE_LENIENT : 0u);
     if (kern->embree_plain) {
         rs_rays v = ray_buffer_view(&rb);
         size_t bad = embree_plain_first_unfit(&v, rb.count);
@@ -124,12 +128,12 @@ int cmd_trace(int argc, char **argv)
             cli_fail("trace", "%s: ray %zu is unfit for --kernel embree-plain (NaN/Inf, a zero or huge direction, or tnear < 0); use --kernel embree", in, bad);
     }
     if (is_embree) {
-        if (scene_load(scene, &sd, quiet, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+        if (scene_load(scene, &sd, load_flags, err, sizeof err) != 0) cli_fail("trace", "%s", err);
         rs_mesh m = scene_data_mesh(&sd);
         e = embree_ref_create(&m, emode == 1, any && !kern->embree_plain, threads, err, sizeof err);
         if (!e) cli_fail("trace", "%s: %s", scene, err);
     } else {
-        s = cli_load_scene("trace", scene, &sd, threads, quiet);
+        s = cli_load_scene("trace", scene, &sd, threads, load_flags);
     }
     rs_hit *hits = malloc((rb.count ? rb.count : 1) * sizeof *hits);
     if (!hits) cli_fail("trace", "%s: out of memory for %zu hits", in, rb.count);

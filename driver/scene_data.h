@@ -24,6 +24,7 @@ typedef struct scene_data {
     float *base_color;      /* 3 per material (linear RGB) */
     size_t material_count;
     size_t skipped_primitives; /* points and lines, which a triangle tracer ignores */
+    size_t skipped_unreadable; /* SCENE_LENIENT: parts skipped because they could not be read */
     int has_camera;
     camera cam;
     char source[1024];      /* file path or procedural name */
@@ -47,13 +48,19 @@ long scene_data_reserve(scene_data *s, size_t nv, size_t nt, int with_normals);
 /* Adds a material and returns its index, or -1 when out of memory. */
 long scene_data_add_material(scene_data *s, float r, float g, float b);
 
-/* Loads a glTF 2.0 file (.glb or .gltf) through tinygltf (driver/scene_gltf.cpp).
-   Returns 0, or -1 with a one-line reason in err. Warnings go to stderr unless quiet. */
-int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen);
+/* Loader flags. */
+#define SCENE_QUIET 1u   /* no warnings on stderr */
+#define SCENE_LENIENT 2u /* skip what cannot be read (counted, warned once per kind) instead of
+                            refusing the file */
+
+/* Loads a glTF 2.0 file (.glb or .gltf) through tinygltf (driver/scene_gltf.cpp): strict
+   (the file whole and right, or refused) unless flags has SCENE_LENIENT.
+   Returns 0, or -1 with a one-line reason in err naming the file and the first problem. */
+int scene_load_gltf(const char *path, scene_data *out, unsigned flags, char *err, size_t errlen);
 
 /* The same from bytes in memory (binary if they start with "glTF", else JSON; external
    files are not read). */
-int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, int quiet, char *err,
+int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, unsigned flags, char *err,
                            size_t errlen);
 
 /* Builds a procedural scene from a spec such as "room", "forest:200000", "soup:1000:7"
@@ -62,6 +69,6 @@ int scene_make_procedural(const char *spec, scene_data *out, char *err, size_t e
 
 /* Resolves a scene argument (driver/scene_load.c): a .glb/.gltf path, a manifest name from
    scenes/ (assets under $RAYSIFT_SCENES, else ../shared/scenes), or "proc:SPEC". */
-int scene_load(const char *arg, scene_data *out, int quiet, char *err, size_t errlen);
+int scene_load(const char *arg, scene_data *out, unsigned flags, char *err, size_t errlen);
 
 #endif /* RS_SCENE_DATA_H */

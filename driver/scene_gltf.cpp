@@ -2,6 +2,15 @@
 // C interface (scene_load_gltf in scene_data.h). The node hierarchy of the default scene
 // is flattened into world-space triangles; every accessor is bounds-checked here, never
 // trusted, so a hostile file gives a clear error instead of a crash.
+//
+// Strict by default: a file is loaded whole and right or refused with one line naming the
+// first problem (mesh, primitive, accessor): a glb container that is not version 2 or
+// whose lengths disagree with the file, an accessor a primitive needs that is out of
+// bounds or of a type not allowed for its use, an index past the vertices, an
+// extensionsRequired entry this loader does not implement, a scene whose meshes give no
+// triangle. SCENE_LENIENT: what cannot be read is skipped, counted (skipped_unreadable)
+// and warned about once per kind of problem, with its count. Points and lines are valid
+// glTF that a triangle tracer ignores: skipped and counted in either mode.
 #include <tiny_gltf.h>
 
 #include <glm/glm.hpp>
@@ -13,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -28,14 +38,35 @@ const int kMaxNodeDepth = 256;
 struct Importer {
     const tinygltf::Model &model;
     scene_data *out;
-    int quiet;
+    unsigned flags; // SCENE_QUIET, SCENE_LENIENT
     std::string error;
     std::vector<long> material_of; // glTF material index -> scene material, -1 = not yet
     long default_material = -1;
+    std::map<std::string, size_t> skipped; // lenient: kind of problem -> times
+    size_t reached_primitives = 0;         // primitives of meshes the scene reaches
 
-    void warn(const std::string &w)
+    bool lenient() const { return (flags & SCENE_LENIENT) != 0; }
+
+    // A problem at where: strict, the load fails with it (returns false); lenient, it is
+    // counted by kind and the part skipped (returns true).
+    bool problem(const std::string &where, const std::string &what)
     {
-        if (!quiet) std::fprintf(stderr, "raysift: warning: %s: %s\n", out->source, w.c_str());
+        if (!lenient()) {
+            error = where + ": " + what;
+            return false;
+        }
+        skipped[what]++;
+        out->skipped_unreadable++;
+        return true;
+    }
+
+    // Lenient: one warning per kind of problem, with its count.
+    void report() const
+    {
+        if (flags & SCENE_QUIET) return;
+        for (const auto &k : skipped)
+            std::fprintf(stderr, "raysift: warning: %s: skipped %zu time%s (--lenient): %s\n", out->source, k.second,
+                         k.second == 1 ? "" : "s", k.first.c_str());
     }
 
     // A validated view of an accessor's elements.
@@ -105,49 +136,56 @@ struct Importer {
         return material_of[m];
     }
 
-    bool primitive(const tinygltf::Primitive &p, const glm::dmat4 &xf, size_t mesh_index)
+    static std::string accessor_at(int index, const char *use)
     {
+        return ", accessor " + std::to_string(index) + " (" + use + ")";
+    }
+
+    bool primitive(const tinygltf::Primitive &p, const glm::dmat4 &xf, size_t mesh_index, size_t prim_index)
+    {
+        const std::string where = "mesh " + std::to_string(mesh_index) + ", primitive " + std::to_string(prim_index);
         if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
             p.mode != TINYGLTF_MODE_TRIANGLE_FAN && p.mode != -1) {
-            out->skipped_primitives++;
-            warn("mesh " + std::to_string(mesh_index) + ": skipped a point or line primitive");
+            out->skipped_primitives++; // points and lines: valid, not triangles
             return true;
         }
+        reached_primitives++;
         auto pos = p.attributes.find("POSITION");
-        if (pos == p.attributes.end()) {
-            warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive without POSITION");
-            out->skipped_primitives++;
-            return true;
-        }
+        if (pos == p.attributes.end()) return problem(where, "no POSITION attribute");
         View vp, vn, vi;
         std::string why;
-        if (!view(pos->second, TINYGLTF_TYPE_VEC3, vp, why) ||
-            vp.component != TINYGLTF_COMPONENT_TYPE_FLOAT) {
-            if (why.empty()) why = "POSITION is not float";
-            warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive: " + why);
-            out->skipped_primitives++;
-            return true;
-        }
+        if (!view(pos->second, TINYGLTF_TYPE_VEC3, vp, why))
+            return problem(where + accessor_at(pos->second, "POSITION"), why);
+        if (vp.component != TINYGLTF_COMPONENT_TYPE_FLOAT)
+            return problem(where + accessor_at(pos->second, "POSITION"),
+                           "component type " + std::to_string(vp.component) + " is not FLOAT (5126)");
         bool normals = false;
         auto nrm = p.attributes.find("NORMAL");
         if (nrm != p.attributes.end()) {
             normals = view(nrm->second, TINYGLTF_TYPE_VEC3, vn, why) &&
                       vn.component == TINYGLTF_COMPONENT_TYPE_FLOAT && vn.count == vp.count;
-            if (!normals) warn("mesh " + std::to_string(mesh_index) + ": ignored unusable NORMAL");
+            if (!normals && !problem(where + accessor_at(nrm->second, "NORMAL"),
+                                     why.empty() ? "not FLOAT VEC3 with one normal per POSITION" : why))
+                return false;
         }
         std::vector<uint32_t> idx;
         if (p.indices >= 0) {
+            why.clear();
             if (!view(p.indices, TINYGLTF_TYPE_SCALAR, vi, why) ||
                 (vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
                  vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
                  vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
                 if (why.empty()) why = "indices are not unsigned integers";
-                warn("mesh " + std::to_string(mesh_index) + ": skipped a primitive: " + why);
-                out->skipped_primitives++;
-                return true;
+                return problem(where + accessor_at(p.indices, "indices"), why);
             }
             idx.resize(vi.count);
-            for (size_t i = 0; i < vi.count; i++) idx[i] = read_index(vi, i);
+            for (size_t i = 0; i < vi.count; i++) {
+                idx[i] = read_index(vi, i);
+                if (idx[i] >= vp.count && !lenient())
+                    return problem(where + accessor_at(p.indices, "indices"),
+                                   "index " + std::to_string(idx[i]) + " at " + std::to_string(i) +
+                                       " is not below the vertex count " + std::to_string(vp.count));
+            }
         } else {
             idx.resize(vp.count);
             for (size_t i = 0; i < vp.count; i++) idx[i] = (uint32_t)i;
@@ -163,7 +201,7 @@ struct Importer {
         } else if (p.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
             for (size_t i = 1; i + 1 < n; i++) tri.insert(tri.end(), { idx[i], idx[i + 1], idx[0] });
         } else {
-            if (n % 3) warn("mesh " + std::to_string(mesh_index) + ": index count not a multiple of 3; extra ignored");
+            if (n % 3 && !problem(where, "index count " + std::to_string(n) + " is not a multiple of 3")) return false;
             tri.assign(idx.begin(), idx.begin() + (long)(n - n % 3));
         }
         size_t nt = tri.size() / 3;
@@ -210,17 +248,20 @@ struct Importer {
 
     bool node(int index, const glm::dmat4 &parent, std::vector<int> &path)
     {
-        if (index < 0 || (size_t)index >= model.nodes.size()) { warn("skipped an invalid node index"); return true; }
+        if (index < 0 || (size_t)index >= model.nodes.size()) return problem("node " + std::to_string(index), "no such node");
         for (int p : path)
             if (p == index) { error = "node hierarchy has a cycle"; return false; }
         if ((int)path.size() >= kMaxNodeDepth) { error = "node hierarchy deeper than 256"; return false; }
         const tinygltf::Node &n = model.nodes[index];
         glm::dmat4 xf = parent * local_matrix(n);
         if (n.mesh >= 0) {
-            if ((size_t)n.mesh >= model.meshes.size()) warn("skipped a node with an invalid mesh index");
-            else
-                for (const tinygltf::Primitive &p : model.meshes[n.mesh].primitives)
-                    if (!primitive(p, xf, (size_t)n.mesh)) return false;
+            if ((size_t)n.mesh >= model.meshes.size()) {
+                if (!problem("node " + std::to_string(index), "mesh " + std::to_string(n.mesh) + " does not exist")) return false;
+            } else {
+                const std::vector<tinygltf::Primitive> &prims = model.meshes[n.mesh].primitives;
+                for (size_t k = 0; k < prims.size(); k++)
+                    if (!primitive(prims[k], xf, (size_t)n.mesh, k)) return false;
+            }
         }
         path.push_back(index);
         for (int c : n.children)
@@ -231,6 +272,11 @@ struct Importer {
 
     bool run()
     {
+        // required extensions: none is implemented (KHR_draco_mesh_compression,
+        // KHR_mesh_quantization ... are refused by name)
+        for (const std::string &e : model.extensionsRequired)
+            if (!problem("extensionsRequired", "extension " + e + " is required and not supported by this loader"))
+                return false;
         material_of.assign(model.materials.size(), -1);
         std::vector<int> roots;
         if (!model.scenes.empty()) {
@@ -247,9 +293,46 @@ struct Importer {
         std::vector<int> path;
         for (int r : roots)
             if (!node(r, glm::dmat4(1.0), path)) return false;
+        if (reached_primitives > 0 && out->triangle_count == 0) {
+            error = "no triangles: the scene's " + std::to_string(reached_primitives) + " triangle primitive" +
+                    (reached_primitives == 1 ? "" : "s") + " gave none" + (lenient() ? " (all skipped)" : "");
+            return false;
+        }
         return true;
     }
 };
+
+// The glb container (glTF 2.0, section "Binary glTF Layout"): a 12-byte header (magic,
+// version 2, total length = the file's size), then chunks of an 8-byte header (length,
+// type) and data, each within the file: the JSON chunk first, at most one BIN chunk,
+// second; other chunk types are skipped (as the spec says). Returns "" or the problem.
+std::string glb_problem(const unsigned char *d, size_t n)
+{
+    auto u32 = [&](size_t at) { uint32_t v; std::memcpy(&v, d + at, 4); return v; };
+    if (n < 12) return "shorter than the 12-byte glb header";
+    if (std::memcmp(d, "glTF", 4) != 0) return "not a glb file (no glTF magic)";
+    if (u32(4) != 2) return "glb version " + std::to_string(u32(4)) + ", not 2";
+    if (u32(8) != n)
+        return "glb header declares " + std::to_string(u32(8)) + " bytes, the file has " + std::to_string(n);
+    size_t at = 12;
+    int chunk = 0, bins = 0;
+    while (at < n) {
+        if (n - at < 8) return "truncated chunk header at byte " + std::to_string(at);
+        const uint32_t len = u32(at), type = u32(at + 4);
+        if (len > n - at - 8)
+            return "chunk " + std::to_string(chunk) + " of " + std::to_string(len) + " bytes runs past the end of the file";
+        if (chunk == 0 && type != 0x4E4F534Au) return "the first chunk is not JSON";
+        if (chunk > 0 && type == 0x4E4F534Au) return "a second JSON chunk";
+        if (type == 0x004E4942u) {
+            if (++bins > 1) return "more than one BIN chunk";
+            if (chunk != 1) return "the BIN chunk is not the second chunk";
+        }
+        at += 8 + (size_t)len;
+        chunk++;
+    }
+    if (chunk == 0) return "no JSON chunk";
+    return "";
+}
 
 // Images are not needed for geometry: accept them without decoding.
 bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int,
@@ -262,7 +345,7 @@ bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int,
 
 /* Loads through tinygltf with load(loader, model, err, warn), then flattens. */
 template <typename Load>
-static int load_with(const char *name, scene_data *out, int quiet, char *err, size_t errlen, Load load)
+static int load_with(const char *name, scene_data *out, unsigned flags, char *err, size_t errlen, Load load)
 {
     std::memset(out, 0, sizeof *out);
     std::snprintf(out->source, sizeof out->source, "%s", name);
@@ -277,12 +360,13 @@ static int load_with(const char *name, scene_data *out, int quiet, char *err, si
             std::snprintf(err, errlen, "%s: not a readable glTF file: %s", name, e.empty() ? "parse error" : e.c_str());
             return -1;
         }
-        Importer im{ model, out, quiet, {}, {}, -1 };
+        Importer im{ model, out, flags, {}, {}, -1, {}, 0 };
         if (!im.run()) {
             std::snprintf(err, errlen, "%s: %s", name, im.error.c_str());
             scene_data_free(out);
             return -1;
         }
+        im.report();
         if (out->material_count == 0 && scene_data_add_material(out, 0.8f, 0.8f, 0.8f) < 0) {
             std::snprintf(err, errlen, "%s: out of memory", name);
             scene_data_free(out);
@@ -299,35 +383,73 @@ static int load_with(const char *name, scene_data *out, int quiet, char *err, si
     return -1;
 }
 
-extern "C" int scene_load_gltf(const char *path, scene_data *out, int quiet, char *err, size_t errlen)
+extern "C" int scene_load_gltf(const char *path, scene_data *out, unsigned flags, char *err, size_t errlen)
 {
-    size_t len = std::strlen(path);
-    bool binary = len >= 4 && (std::strcmp(path + len - 4, ".glb") == 0 || std::strcmp(path + len - 4, ".GLB") == 0);
-    FILE *probe = std::fopen(path, "rb");
-    if (!probe) {
-        std::memset(out, 0, sizeof *out);
+    std::memset(out, 0, sizeof *out);
+    FILE *f = std::fopen(path, "rb");
+    if (!f) {
         std::snprintf(err, errlen, "%s: cannot open", path);
         return -1;
     }
-    unsigned char magic[4] = { 0, 0, 0, 0 };
-    size_t got = std::fread(magic, 1, 4, probe);
-    std::fclose(probe);
-    if (got == 4 && std::memcmp(magic, "glTF", 4) == 0) binary = true;
-    return load_with(path, out, quiet, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
-        return binary ? l.LoadBinaryFromFile(&m, &e, &w, path) : l.LoadASCIIFromFile(&m, &e, &w, path);
+    // the whole file: a glb is checked as a container first, then parsed from memory
+    std::vector<unsigned char> bytes;
+    unsigned char buf[1 << 16];
+    size_t got;
+    bool read_error = false;
+    try {
+        while ((got = std::fread(buf, 1, sizeof buf, f)) > 0) bytes.insert(bytes.end(), buf, buf + got);
+        read_error = std::ferror(f) != 0;
+    } catch (const std::bad_alloc &) {
+        std::fclose(f);
+        std::snprintf(err, errlen, "%s: out of memory while reading", path);
+        return -1;
+    }
+    std::fclose(f);
+    if (read_error) {
+        std::snprintf(err, errlen, "%s: read error", path);
+        return -1;
+    }
+    if (bytes.size() > 0xffffffffu) {
+        std::snprintf(err, errlen, "%s: larger than 4 GiB", path);
+        return -1;
+    }
+    size_t len = std::strlen(path);
+    bool binary = (len >= 4 && (std::strcmp(path + len - 4, ".glb") == 0 || std::strcmp(path + len - 4, ".GLB") == 0)) ||
+                  (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0);
+    if (binary) {
+        std::string why = glb_problem(bytes.data(), bytes.size());
+        if (!why.empty()) {
+            std::snprintf(err, errlen, "%s: %s", path, why.c_str());
+            return -1;
+        }
+    }
+    std::string dir(path);
+    size_t slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? "." : dir.substr(0, slash);
+    return load_with(path, out, flags, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
+        if (binary) return l.LoadBinaryFromMemory(&m, &e, &w, bytes.data(), (unsigned int)bytes.size(), dir);
+        std::string text(reinterpret_cast<const char *>(bytes.data()), bytes.size());
+        return l.LoadASCIIFromString(&m, &e, &w, text.c_str(), (unsigned int)text.size(), dir);
     });
 }
 
-extern "C" int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, int quiet, char *err,
+extern "C" int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, unsigned flags, char *err,
                                       size_t errlen)
 {
     bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    std::memset(out, 0, sizeof *out);
     if (size > 0xffffffffu) {
-        std::memset(out, 0, sizeof *out);
         std::snprintf(err, errlen, "(memory): larger than 4 GiB");
         return -1;
     }
-    return load_with("(memory)", out, quiet, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
+    if (binary) {
+        std::string why = glb_problem(data, size);
+        if (!why.empty()) {
+            std::snprintf(err, errlen, "(memory): %s", why.c_str());
+            return -1;
+        }
+    }
+    return load_with("(memory)", out, flags, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
         if (binary) return l.LoadBinaryFromMemory(&m, &e, &w, data, (unsigned int)size, "");
         std::string text(reinterpret_cast<const char *>(data), size);
         return l.LoadASCIIFromString(&m, &e, &w, text.c_str(), (unsigned int)text.size(), "");

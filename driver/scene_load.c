@@ -123,14 +123,14 @@ static int has_suffix(const char *s, const char *suf)
     return a >= b && strcasecmp(s + a - b, suf) == 0;
 }
 
-int scene_load(const char *arg, scene_data *out, int quiet, char *err, size_t errlen)
+int scene_load(const char *arg, scene_data *out, unsigned flags, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
     if (!arg || !*arg) { snprintf(err, errlen, "empty scene argument"); return -1; }
     if (strncmp(arg, "proc:", 5) == 0) return scene_make_procedural(arg + 5, out, err, errlen);
     if (has_suffix(arg, ".glb") || has_suffix(arg, ".gltf") || strchr(arg, '/')) {
         if (!is_file(arg)) { snprintf(err, errlen, "%s: no such scene file", arg); return -1; }
-        return scene_load_gltf(arg, out, quiet, err, errlen);
+        return scene_load_gltf(arg, out, flags, err, errlen);
     }
     manifest m;
     if (manifest_read(arg, &m, err, errlen) != 0) return -1;
@@ -141,7 +141,7 @@ int scene_load(const char *arg, scene_data *out, int quiet, char *err, size_t er
         snprintf(err, errlen, "%s: asset %s not found (set RAYSIFT_SCENES to the scene directory)", arg, path);
         return -1;
     }
-    if (scene_load_gltf(path, out, quiet, err, errlen) != 0) return -1;
+    if (scene_load_gltf(path, out, flags, err, errlen) != 0) return -1;
     if (m.has_camera) { out->has_camera = 1; out->cam = m.cam; }
     return 0;
 }

@@ -1,7 +1,10 @@
 /* glTF import (driver/scene_gltf.cpp), on files written here: node transforms (TRS and
  * matrix, nested), indexed and non-indexed primitives, several primitives and materials,
- * strips, fans, skipped lines, NaN vertices and out-of-range indices (dropped and counted
- * by the library), the .glb container, and broken or hostile files (clear error, no crash). */
+ * strips, fans, skipped lines, NaN vertices (dropped and counted by the library), the .glb
+ * container, and broken or hostile files: refused with one line naming the file and the
+ * first problem (strict, the default), or loaded with the broken parts skipped and counted
+ * (SCENE_LENIENT); an out-of-range index refused, or with SCENE_LENIENT dropped and counted
+ * by the library; required extensions refused by name; no crash. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -105,6 +108,80 @@ static char *with_uri(const char *json, const char *uri)
     return out;
 }
 
+/* Reads a whole small file into buf; its size. */
+static size_t slurp(const char *path, unsigned char *buf, size_t cap)
+{
+    FILE *f = fopen(path, "rb");
+    size_t n = f ? fread(buf, 1, cap, f) : 0;
+    if (f) fclose(f);
+    return n;
+}
+
+static void put32(unsigned char *p, uint32_t v) { memcpy(p, &v, 4); }
+
+/* Strict loading of the glb container and of what a file requires: variants of a valid glb
+   (json: the hierarchy scene) with one thing wrong, each refused in one line naming the
+   file and the problem; a chunk of an unknown type is skipped, as the spec says. */
+static void container(const char *json)
+{
+    static unsigned char good[8192], b[8192 + 64];
+    const size_t n = slurp(write_glb("good", json, 0), good, sizeof good);
+    struct { const char *name, *want; } cases[] = {
+        { "v1", "version 1" }, { "short", "declares" }, { "long", "declares" }, { "chunkpast", "past the end" },
+        { "binfirst", "not JSON" }, { "twobins", "more than one BIN" }, { "tail", "truncated chunk header" },
+        { "unknown", NULL },
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        size_t m = n;
+        memcpy(b, good, n);
+        const char *c = cases[i].name;
+        if (!strcmp(c, "v1")) put32(b + 4, 1);
+        else if (!strcmp(c, "short")) { memset(b + n, 0, 8); m = n + 8; }                 /* header says fewer bytes */
+        else if (!strcmp(c, "long")) put32(b + 8, (uint32_t)n + 8);                         /* header says more */
+        else if (!strcmp(c, "chunkpast")) put32(b + 12, (uint32_t)n);                       /* JSON chunk too long */
+        else if (!strcmp(c, "binfirst")) put32(b + 16, 0x004E4942u);
+        else if (!strcmp(c, "twobins") || !strcmp(c, "unknown")) {                         /* a chunk appended */
+            put32(b + n, 4); put32(b + n + 4, !strcmp(c, "twobins") ? 0x004E4942u : 0x12345678u); put32(b + n + 8, 0);
+            m = n + 12; put32(b + 8, (uint32_t)m);
+        } else if (!strcmp(c, "tail")) { memset(b + n, 0, 4); m = n + 4; put32(b + 8, (uint32_t)m); }
+        char name[64], err[1024];
+        snprintf(name, sizeof name, "%s.glb", c);
+        tu_write_file(tu_path(name), b, m);
+        scene_data s;
+        int rc = scene_load_gltf(tu_path(name), &s, 1, err, sizeof err);
+        if (!cases[i].want)
+            ok(rc == 0 && s.triangle_count == 3, "glb %s: a chunk of an unknown type is skipped (%s)", c, rc ? err : "ok");
+        else
+            ok(rc == -1 && strstr(err, cases[i].want) && strstr(err, name) && !strchr(err, '\n'),
+               "glb %s: refused in one line naming the file (%s)", c, err);
+        if (rc == 0) scene_data_free(&s);
+    }
+    /* a required extension this loader does not implement: refused by name; lenient loads */
+    const char *ext = "{\"extensionsRequired\":[\"KHR_mesh_quantization\"],\"extensionsUsed\":[\"KHR_mesh_quantization\"],";
+    char *j = malloc(strlen(json) + strlen(ext) + 1);
+    sprintf(j, "%s%s", ext, json + 1);
+    scene_data s;
+    char err[1024];
+    const char *path = write_glb("required", j, 0);
+    int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
+    ok(rc == -1 && strstr(err, "KHR_mesh_quantization") && strstr(err, "required.glb"),
+       "a required extension not implemented is refused by name (%s)", err);
+    if (rc == 0) scene_data_free(&s);
+    rc = scene_load_gltf(path, &s, SCENE_QUIET | SCENE_LENIENT, err, sizeof err);
+    ok(rc == 0 && s.triangle_count == 3 && s.skipped_unreadable == 1, "lenient: loaded, the requirement counted (%s)", rc ? err : "ok");
+    if (rc == 0) scene_data_free(&s);
+    char cmd_err[1024];
+    const unsigned char no_rays[16] = { 'R', 'S', 'R', 'A', 'Y', 'S', '0', '1' }; /* count 0 */
+    tu_write_file(tu_path("none.rays"), no_rays, sizeof no_rays);
+    char rays_path[512];
+    snprintf(rays_path, sizeof rays_path, "%s", tu_path("none.rays"));
+    rc = tu_run(cmd_err, sizeof cmd_err, "%s trace --scene '%s' --rays '%s' --out '%s'", tu_raysift(), path, rays_path,
+                tu_path("x.hits"));
+    ok(rc == 2 && strstr(cmd_err, "KHR_mesh_quantization") && !tu_exists(tu_path("x.hits")),
+       "raysift trace refuses it: exit 2, no output (%s)", cmd_err);
+    free(j);
+}
+
 static void hierarchy(void)
 {
     binlen = 0;
@@ -142,6 +219,7 @@ static void hierarchy(void)
     glb = write_glb("trunc", jg, 60);
     rc = scene_load_gltf(glb, &s, 1, err, sizeof err);
     ok(rc == -1 && strstr(err, "trunc.glb"), "a truncated .glb is a clear error (%s)", err);
+    container(jg);
     free(jg);
 }
 
@@ -184,8 +262,15 @@ static void bad_geometry(void)
         "\"buffers\":[{\"byteLength\":84,\"uri\":\"%BIN%\"}]}";
     scene_data s;
     char err[1024];
-    int rc = scene_load_gltf(write_gltf("nan", json), &s, 1, err, sizeof err);
-    if (!ok(rc == 0 && s.triangle_count == 3, "a file with a NaN vertex and a bad index loads (%s)", rc ? err : "ok")) return;
+    const char *nan_path = write_gltf("nan", json);
+    int rc = scene_load_gltf(nan_path, &s, 1, err, sizeof err);
+    ok(rc == -1 && strstr(err, "index 7") && strstr(err, "mesh 0, primitive 0, accessor 1"),
+       "strict: an index past the vertices is refused, named (%s)", err);
+    if (rc == 0) scene_data_free(&s);
+    rc = scene_load_gltf(nan_path, &s, SCENE_QUIET | SCENE_LENIENT, err, sizeof err);
+    if (!ok(rc == 0 && s.triangle_count == 3 && s.skipped_unreadable == 0,
+            "lenient: a file with a NaN vertex and a bad index loads (%s)", rc ? err : "ok"))
+        return;
     rs_mesh m = scene_data_mesh(&s);
     rs_scene *sc = NULL;
     ok(rs_scene_create(&m, NULL, &sc) == RS_OK, "and builds");
@@ -201,8 +286,11 @@ static void bad_geometry(void)
     rs_scene_destroy(sc);
     scene_data_free(&s);
     char cmd_err[1024];
+    rc = tu_run(cmd_err, sizeof cmd_err, "%s info --lenient '%s' > '%s'", tu_raysift(), tu_path("nan.gltf"), tu_path("info.txt"));
+    ok(rc == 0, "raysift info --lenient reads it");
     rc = tu_run(cmd_err, sizeof cmd_err, "%s info '%s' > '%s'", tu_raysift(), tu_path("nan.gltf"), tu_path("info.txt"));
-    ok(rc == 0, "raysift info reads it");
+    ok(rc == 2 && strstr(cmd_err, "nan.gltf") && strstr(cmd_err, "index 7") && !strchr(strchr(cmd_err, '\n') + 1, '\n'),
+       "raysift info refuses it: exit 2, one line (%s)", cmd_err);
 }
 
 static void hostile(void)
@@ -212,6 +300,8 @@ static void hostile(void)
     binlen = 0;
     const float p[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
     put_f(p, 9);
+    /* load_ok: refused strictly with want in the message (NULL: any), loaded leniently
+       with the broken part skipped */
     struct { const char *name, *json, *want; int load_ok; } cases[] = {
         { "badjson", "{\"asset\":{\"version\":\"2.0\"}, nodes: [", "not a readable glTF", 0 },
         { "overrun",
@@ -239,10 +329,22 @@ static void hostile(void)
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         const char *path = write_gltf(cases[i].name, cases[i].json);
         int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
-        if (cases[i].load_ok)
-            ok(rc == 0 && s.triangle_count == 0, "%s: loads with the broken part skipped (%s)", cases[i].name, rc ? err : "ok");
+        ok(rc == -1 && (!cases[i].want || strstr(err, cases[i].want)) && strstr(err, cases[i].name) &&
+               strchr(err, '\n') == NULL,
+           "%s: strict: a one-line error naming the file (%s)", cases[i].name, err);
+        if (rc == 0) scene_data_free(&s);
+        if (!cases[i].load_ok) continue;
+        rc = scene_load_gltf(path, &s, SCENE_QUIET | SCENE_LENIENT, err, sizeof err);
+        /* every case's only primitive is broken: lenient, it is skipped, and a scene
+           whose meshes give no triangle is refused even so ("no triangles"); a scene that
+           reaches no mesh loads empty */
+        const int reaches_mesh = strstr(cases[i].json, "POSITION") != NULL;
+        if (reaches_mesh)
+            ok(rc == -1 && strstr(err, "no triangles"), "%s: lenient: skipped, and then no triangles: refused (%s)",
+               cases[i].name, err);
         else
-            ok(rc == -1 && strstr(err, cases[i].want) && strchr(err, '\n') == NULL, "%s: a one-line error (%s)", cases[i].name, err);
+            ok(rc == 0 && s.triangle_count == 0 && s.skipped_unreadable > 0, "%s: lenient: loads with the broken part skipped (%s)",
+               cases[i].name, rc ? err : "ok");
         if (rc == 0) scene_data_free(&s);
     }
     const char junk[] = "glTF\2\0\0\0\xff\xff\xff\x7f garbage garbage";
