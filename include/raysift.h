@@ -256,7 +256,8 @@ RS_API rs_status rs_count_crossings(const rs_scene *scene, const rs_rays *rays, 
    within float rounding of it along +x, is classified as the point an infinitesimal step
    along +x from it. For an open mesh the result is that parity, a documented function of
    the input, not a containment. A point with a NaN or Inf coordinate gets 0. From opt:
-   robust_bounds and threads. Returns RS_ERR_ARGUMENT for NULL pointers or bad options,
+   robust_bounds, threads, and kernel and width (which walk: as rs_trace_all, the same
+   answers). Returns RS_ERR_ARGUMENT for NULL pointers or bad options,
    RS_ERR_NO_MEMORY if the tree cannot be had. */
 RS_API rs_status rs_points_inside(const rs_scene *scene, const float *points, size_t n, uint8_t *inside,
                                   const rs_options *opt);

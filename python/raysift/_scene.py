@@ -257,7 +257,8 @@ class Scene:
         point on the surface, or within float rounding of it along +x, is classified as
         the point an infinitesimal step along +x from it; a point with a NaN or infinite
         coordinate is outside. For an open mesh the result is that parity, not a
-        containment. Only ``threads`` of the options matters."""
+        containment. The options choose threads and the walk (kernel, width), never the
+        answer; ``isect`` is always the watertight test."""
         p = _vectors(points, "points")
         p = np.ascontiguousarray(p.reshape(-1, 3), dtype=np.float32)
         out = np.zeros(p.shape[0], np.uint8)
