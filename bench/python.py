@@ -93,9 +93,11 @@ def speed_rows(name, mesh, o, d, runs, rows):
     em = Embreex(v, f)
     tm_em = EmbreeIntersector(mesh)
     tm_rs = raysift.trimesh.RayMeshIntersector(mesh)
-    # ray_triangle is pure numpy: a slice of the rays
-    k = min(n, 5000)
-    tm_tri = ray_triangle.RayMeshIntersector(mesh)
+    # ray_triangle is pure numpy, and its candidate (ray, triangle) pairs from the r-tree
+    # grow with rays x triangles crossed (a bench run at 1M rays on the conference ran out
+    # of 24 GiB): a slice of the rays, on meshes up to 25,000 triangles only
+    k = min(n, 1000)
+    tm_tri = ray_triangle.RayMeshIntersector(mesh) if len(f) <= 25000 else None
     cases = [
         ("intersect (closest)", "raysift Scene.intersect", lambda: rs.intersect(o, d), n),
         ("intersect (closest)", "embreex EmbreeScene.run", lambda: em.first(o, d), n),
@@ -106,14 +108,19 @@ def speed_rows(name, mesh, o, d, runs, rows):
          lambda: tm_em.intersects_id(o, d, multiple_hits=True), n),
         ("all hits", "raysift.trimesh intersects_id(multiple_hits=True)",
          lambda: tm_rs.intersects_id(o, d, multiple_hits=True), n),
-        ("all hits", f"trimesh ray_triangle intersects_id (first {k} rays)",
-         lambda: tm_tri.intersects_id(o[:k], d[:k], multiple_hits=True), k),
+    ]
+    if tm_tri is not None:
+        cases.append(("all hits", f"trimesh ray_triangle intersects_id (first {k} rays)",
+                      lambda: tm_tri.intersects_id(o[:k], d[:k], multiple_hits=True), k))
+    cases += [
         ("first hit (trimesh)", "trimesh (embreex) intersects_first", lambda: tm_em.intersects_first(o, d), n),
         ("first hit (trimesh)", "raysift.trimesh intersects_first", lambda: tm_rs.intersects_first(o, d), n),
     ]
     # every library's lazily built state (scenes, trees) built before the clock runs
     rs.intersect(o[:64], d[:64]); em.first(o[:64], d[:64]); tm_em.intersects_first(o[:64], d[:64])
-    tm_rs.intersects_first(o[:64], d[:64]); tm_tri.intersects_first(o[:64], d[:64])
+    tm_rs.intersects_first(o[:64], d[:64])
+    if tm_tri is not None:
+        tm_tri.intersects_first(o[:64], d[:64])
     for query, who, fn, count in cases:
         med, lo, hi, _ = timed(fn, runs if count == n else 1)
         rows.append({"scene": name, "triangles": len(f), "query": query, "library": who, "rays": count,
@@ -220,7 +227,7 @@ def main():
             if not r["library"].startswith("raysift") and (r["scene"], r["query"]) in best:
                 up = f"{best[(r['scene'], r['query'])] / r['mrays_s']:.1f}x"
             fh.write(f"| {r['scene']} | {r['triangles']:,} | {r['query']} | {r['library']} | {r['rays']:,} | "
-                     f"{r['mrays_s']:.2f} | {r['min_s']:.3f}..{r['max_s']:.3f} | {up} |\n")
+                     f"{r['mrays_s']:.3g} | {r['min_s']:.3f}..{r['max_s']:.3f} | {up} |\n")
         fh.write("\nExactness: rays exactly through both vertices of a centrally symmetric pair of each closed "
                  "mesh (float32 exact, `python/tests/meshes.py`); every one must hit (missed: it did not), and "
                  "crosses the surface exactly twice (wrong count: the number of hits listed was not 2).\n\n")
