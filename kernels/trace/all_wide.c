@@ -58,17 +58,12 @@ static int all_ray_setup(all_ray *a, const rs_rays *rays, size_t i, int robust)
 static void all_leaf(const rs_scene *s, const all_ray *a, wref leaf, int mt, int once, all_sink *k)
 {
     const vint iota = viota();
-    const size_t stride = leaf.count;
+    static const int identity[3] = { 0, 1, 2 };
     const vfloat tfar = a->r.tfar;
     for (uint32_t b = 0; b < leaf.count; b += RS_W) {
         const uint32_t m = leaf.count - b < RS_W ? leaf.count - b : RS_W;
-        /* lanes past the leaf read the block's next values (the array is padded) and are
-           masked off */
-        const float *base = s->tri + 9 * (size_t)leaf.child + b;
         vfloat p[9];
-        for (int v = 0; v < 3; v++)
-            for (int ax = 0; ax < 3; ax++)
-                p[3 * v + ax] = vload(base + (size_t)(3 * v + (mt ? ax : a->k[ax])) * stride);
+        leaf_block_load(s, leaf, b, mt ? identity : a->k, p);
         vfloat t = vsplat(0.0f), u = t, v = t;
         const vmask h = (once ? tri_watertight_once_v(&a->rp, tfar, p, &t, &u, &v)
                          : mt ? tri_moller_trumbore_v(&a->r, tfar, p, &t, &u, &v)

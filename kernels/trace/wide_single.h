@@ -66,7 +66,7 @@ static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int 
                     float *bt, float *bu, float *bv, int32_t *bp, rs_stats *st)
 {
     const vint iota = viota();
-    const size_t stride = leaf.count;
+    static const int identity[3] = { 0, 1, 2 };
     int found = 0;
     vray rr;
     memset(&rr, 0, sizeof rr);
@@ -82,13 +82,8 @@ static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int 
     for (uint32_t b = 0; b < leaf.count; b += RS_W) {
         uint32_t m = leaf.count - b < RS_W ? leaf.count - b : RS_W;
         vmask lanes = iota < (int32_t)m;
-        /* lanes past the leaf read the block's next values (the array is padded) and are
-           masked off */
-        const float *base = s->tri + 9 * (size_t)leaf.child + b;
         vfloat p[9];
-        for (int v = 0; v < 3; v++)
-            for (int a = 0; a < 3; a++)
-                p[3 * v + a] = vload(base + (size_t)(3 * v + (mt ? a : r->k[a])) * stride);
+        leaf_block_load(s, leaf, b, mt ? identity : r->k, p);
         vfloat t = vsplat(0.0f), u = t, v = t;
         vfloat tf = vsplat(*tfar);
         vmask h = (mt ? tri_moller_trumbore_v(&rr, tf, p, &t, &u, &v)

@@ -22,6 +22,16 @@ typedef struct wref {
     uint32_t child, count;
 } wref;
 
+/* Triangles [b, b + RS_W) of a leaf child, one per lane, from the leaf's structure-of-arrays
+   block (scene.h): p[3v + a] = coordinate perm[a] of vertex v. Lanes past the leaf read
+   the block's next values (the array is padded): the caller masks them off. */
+static inline void leaf_block_load(const rs_scene *s, wref leaf, uint32_t b, const int perm[3], vfloat p[9])
+{
+    const float *base = s->tri + 9 * (size_t)leaf.child + b;
+    for (int v = 0; v < 3; v++)
+        for (int a = 0; a < 3; a++) p[3 * v + a] = vload(base + (size_t)(3 * v + perm[a]) * leaf.count);
+}
+
 /* Node k of the tree of arity RS_W. */
 static inline const wnode *wnode_at(const rs_wbvh *t, uint32_t k)
 {
