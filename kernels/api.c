@@ -122,15 +122,24 @@ static int source_buffers(const ray_source *src, size_t chunk, size_t threads, f
     return *buf ? 0 : -1;
 }
 
-/* Kernel fn on rays [b, e) of src: the caller's arrays as they are, or the chunk
-   transposed into buf (then traced as rays 0..e-b-1 into hits + b). */
+/* Rays [b, e) of src as SoA arrays: src's own, where ray b is *first = b, or the chunk
+   transposed into buf (*tmp), where it is *first = 0. */
+static const rs_rays *source_chunk(const ray_source *src, size_t b, size_t e, float *buf, rs_rays *tmp, size_t *first)
+{
+    if (src->soa) { *first = b; return src->soa; }
+    source_transpose(src->arrays, b, e - b, buf, tmp);
+    *first = 0;
+    return tmp;
+}
+
+/* Kernel fn on rays [b, e) of src (their hits at hits + b). */
 static void run_chunk(rs_kernel_fn fn, const rs_scene *s, const ray_source *src, size_t b, size_t e, rs_hit *hits,
                       const rs_trace_cfg *cfg, rs_stats *st, float *buf)
 {
-    if (src->soa) { fn(s, src->soa, b, e, hits, cfg, st); return; }
-    rs_rays r;
-    source_transpose(src->arrays, b, e - b, buf, &r);
-    fn(s, &r, 0, e - b, hits + b, cfg, st);
+    rs_rays tmp;
+    size_t f;
+    const rs_rays *r = source_chunk(src, b, e, buf, &tmp, &f);
+    fn(s, r, f, f + (e - b), hits + b - f, cfg, st);
 }
 
 static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hit *hits,
@@ -171,8 +180,10 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     float *buf;
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
-    if (parallel) {
-#pragma omp parallel num_threads(o.threads)
+    if (!parallel && src->soa) {
+        fn(s, src->soa, 0, n, hits, &cfg, o.stats);
+    } else { /* the chunks over the threads (one thread: in order, on the calling thread) */
+#pragma omp parallel num_threads(parallel ? o.threads : 1) if (parallel)
         {
             rs_stats local;
             memset(&local, 0, sizeof local);
@@ -183,13 +194,6 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
                 run_chunk(fn, s, src, b, e, hits, &cfg, o.stats ? &local : NULL, mine);
             }
             if (o.stats) add_stats(o.stats, &local);
-        }
-    } else if (src->soa) {
-        fn(s, src->soa, 0, n, hits, &cfg, o.stats);
-    } else {
-        for (long c = 0; c < nchunks; c++) {
-            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            run_chunk(fn, s, src, b, e, hits, &cfg, o.stats, buf);
         }
     }
     free(buf);
@@ -230,14 +234,14 @@ static void all_run(const all_walk *w, const rs_scene *s, const rs_rays *r, size
     fn(s, w->wide, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once);
 }
 
-/* The all-hits walk on rays [b, e) of src (transposed into buf when not SoA). */
+/* The all-hits walk on rays [b, e) of src (their records at hits + b * max_hits). */
 static void all_chunk(const all_walk *w, const rs_scene *s, const ray_source *src, size_t b, size_t e,
                       size_t max_hits, rs_hit *hits, uint32_t *counts, float *buf)
 {
-    if (src->soa) { all_run(w, s, src->soa, b, e, max_hits, hits, counts); return; }
-    rs_rays r;
-    source_transpose(src->arrays, b, e - b, buf, &r);
-    all_run(w, s, &r, 0, e - b, max_hits, hits ? hits + b * max_hits : NULL, counts + b);
+    rs_rays tmp;
+    size_t f;
+    const rs_rays *r = source_chunk(src, b, e, buf, &tmp, &f);
+    all_run(w, s, r, f, f + (e - b), max_hits, hits ? hits + (b - f) * max_hits : NULL, counts + b - f);
 }
 
 /* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
@@ -265,20 +269,14 @@ static rs_status all_hits(const rs_scene *s, const ray_source *src, size_t n, si
     float *buf;
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
-    if (parallel) {
-#pragma omp parallel num_threads(o.threads)
-        {
-            float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
+    /* the chunks over the threads (one thread: in order, on the calling thread) */
+#pragma omp parallel num_threads(parallel ? o.threads : 1) if (parallel)
+    {
+        float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
 #pragma omp for schedule(dynamic, 1)
-            for (long c = 0; c < nchunks; c++) {
-                size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-                all_chunk(&w, s, src, b, e, max_hits, hits, counts, mine);
-            }
-        }
-    } else {
         for (long c = 0; c < nchunks; c++) {
             size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            all_chunk(&w, s, src, b, e, max_hits, hits, counts, buf);
+            all_chunk(&w, s, src, b, e, max_hits, hits, counts, mine);
         }
     }
     free(buf);
