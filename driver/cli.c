@@ -9,14 +9,18 @@
 #include <string.h>
 #include <time.h>
 
+int cli_rank = 0;
+void (*cli_fail_hook)(const char *cmd, const char *msg) = NULL;
+
 void cli_fail(const char *cmd, const char *fmt, ...)
 {
+    char msg[2048];
     va_list ap;
     va_start(ap, fmt);
-    fprintf(stderr, "raysift%s%s: ", cmd ? " " : "", cmd ? cmd : "");
-    vfprintf(stderr, fmt, ap);
-    fputc('\n', stderr);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
+    if (cli_fail_hook) cli_fail_hook(cmd, msg);
+    fprintf(stderr, "raysift%s%s: %s\n", cmd ? " " : "", cmd ? cmd : "", msg);
     exit(2);
 }
 
@@ -109,19 +113,22 @@ const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok)
     cli_fail(cmd, "--kernel expects one of %s, got '%s'", names, s);
 }
 
-rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
-                         unsigned flags)
+rs_scene *cli_try_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
+                             unsigned flags, char *err, size_t errlen)
 {
-    char err[1024];
     const int quiet = (flags & SCENE_QUIET) != 0;
-    if (scene_load(arg, sd, flags, err, sizeof err) != 0) cli_fail(cmd, "%s", err);
+    if (scene_load(arg, sd, flags, err, errlen) != 0) return NULL;
     rs_build_options bo;
     rs_build_options_default(&bo);
     bo.threads = threads ? threads : 2;
     rs_mesh m = scene_data_mesh(sd);
     rs_scene *s = NULL;
     rs_status st = rs_scene_create(&m, &bo, &s);
-    if (st != RS_OK) cli_fail(cmd, "%s: cannot build the scene: %s", arg, rs_status_string(st));
+    if (st != RS_OK) {
+        snprintf(err, errlen, "%s: cannot build the scene: %s", arg, rs_status_string(st));
+        scene_data_free(sd);
+        return NULL;
+    }
     rs_scene_info info;
     rs_scene_get_info(s, &info);
     if (!quiet && (info.dropped_index || info.dropped_nonfinite))
@@ -130,3 +137,11 @@ rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsig
     return s;
 }
 
+rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
+                         unsigned flags)
+{
+    char err[1024];
+    rs_scene *s = cli_try_load_scene(cmd, arg, sd, threads, flags, err, sizeof err);
+    if (!s) cli_fail(cmd, "%s", err);
+    return s;
+}

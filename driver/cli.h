@@ -8,7 +8,11 @@
 #include "raysift.h"
 #include "scene_data.h"
 
-/* Prints "raysift CMD: message" to stderr and exits with status 2. */
+/* Prints "raysift CMD: message" to stderr and exits with status 2; under raysift-mpi the
+   hook takes the message instead (driver/mpi/: the ranks agree on a failure and the
+   failing one reports it) and does not return. cli_rank: only rank 0 prints the usage. */
+extern int cli_rank;
+extern void (*cli_fail_hook)(const char *cmd, const char *msg);
 void cli_fail(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3), noreturn));
 
 /* The value after option argv[*i] (advancing *i), or a failure naming the option. */
@@ -41,7 +45,10 @@ const cli_kernel *cli_kernel_parse(const char *cmd, const char *s, int plain_ok)
    triangles the library dropped. */
 rs_scene *cli_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
                          unsigned flags);
-
+/* The same, returning NULL with the reason in err instead of failing (raysift-mpi's
+   ranks agree on the outcome first). */
+rs_scene *cli_try_load_scene(const char *cmd, const char *arg, scene_data *sd, unsigned threads,
+                             unsigned flags, char *err, size_t errlen);
 
 int cmd_trace(int argc, char **argv);
 int cmd_info(int argc, char **argv);

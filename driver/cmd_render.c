@@ -2,6 +2,7 @@
 #include "cli.h"
 #include "embree_ref.h"
 #include "image.h"
+#include "cmd_render.h"
 #include "render.h"
 #include "stats_print.h"
 
@@ -77,9 +78,11 @@ static void heat(float x, float *c)
     c[2] = fminf(1.0f, fmaxf(0.0f, 2.0f - 4.0f * x));
 }
 
-int cmd_render(int argc, char **argv)
+int render_args_parse(int argc, char **argv, render_args *ra)
 {
-    const char *scene = NULL, *out = "render.png", *depth_out = NULL, *prim_out = NULL, *heat_out = NULL;
+    memset(ra, 0, sizeof *ra);
+    ra->out = "render.png";
+    render_cfg *cp = &ra->c;
     render_cfg c;
     memset(&c, 0, sizeof c);
     c.w = c.h = 1024;
@@ -93,11 +96,13 @@ int cmd_render(int argc, char **argv)
     c.threads = 2;
     c.seed = 1;
     c.robust = 1;
-    int quiet = 0, have[4] = { 0, 0, 0, 0 }, isect = 0, bnd = 0, lenient = 0;
+    int quiet = 0, isect = 0, bnd = 0, lenient = 0;
+    int *have = ra->have;
     camera cam = { { 0, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 }, 60 };
+    const char *scene = NULL, *out = ra->out, *depth_out = NULL, *prim_out = NULL, *heat_out = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { if (cli_rank == 0) usage(); return 1; }
         else if (!strcmp(a, "--scene")) scene = cli_value("render", argc, argv, &i);
         else if (!strcmp(a, "--res")) cli_res("render", cli_value("render", argc, argv, &i), &c.w, &c.h);
         else if (!strcmp(a, "--spp")) c.spp = (int)cli_uint("render", a, cli_value("render", argc, argv, &i), 1, 4096);
@@ -150,45 +155,60 @@ int cmd_render(int argc, char **argv)
     if (c.kernel == RK_EMBREE) c.width = 16; /* Embree traces 4x4 packets of the tile */
     c.progress = quiet ? 0 : isatty(2) ? 2 : 1;
 
-    scene_data sd;
-    if (!quiet) fprintf(stderr, "raysift render: loading %s and building the BVH\n", scene);
-    rs_scene *s = cli_load_scene("render", scene, &sd, c.threads,
-                                 (quiet ? SCENE_QUIET : 0u) | (lenient ? SCENE_LENIENT : 0u));
-    if (!sd.has_camera && !have[0]) cli_fail("render", "%s has no camera: give --eye and --at", scene);
-    c.cam = sd.has_camera ? sd.cam : cam;
-    if (have[0]) memcpy(c.cam.eye, cam.eye, sizeof cam.eye);
-    if (have[1]) memcpy(c.cam.at, cam.at, sizeof cam.at);
-    if (have[2]) memcpy(c.cam.up, cam.up, sizeof cam.up);
-    if (have[3]) c.cam.fovy_deg = cam.fovy_deg;
-    embree_ref *e = NULL;
-    char err[1024];
-    if (c.kernel == RK_EMBREE) {
-        rs_mesh m = scene_data_mesh(&sd);
-        e = embree_ref_create(&m, 0, 0, c.threads, err, sizeof err);
-        if (!e) cli_fail("render", "%s: %s", scene, err);
-    }
-    if (!quiet) fprintf(stderr, "raysift render: %dx%d, %d spp, %dx%d tiles, %s W=%u, %u threads\n", c.w, c.h, c.spp,
-                        c.tile, c.tile, kernel_name, c.width, c.threads);
-    render_result r;
-    if (render(s, e, &sd, &c, &r, err, sizeof err) != 0) cli_fail("render", "%s", err);
-    write_or_fail(out, c.w, c.h, r.rgb);
+    c.cam = cam;
+    *cp = c;
+    ra->scene = scene;
+    ra->out = out;
+    ra->depth_out = depth_out;
+    ra->prim_out = prim_out;
+    ra->heat_out = heat_out;
+    ra->kernel_name = kernel_name;
+    ra->cam = cam;
+    ra->quiet = quiet;
+    ra->lenient = lenient;
+    return 0;
+}
+
+unsigned render_args_load_flags(const render_args *a)
+{
+    return (a->quiet ? SCENE_QUIET : 0u) | (a->lenient ? SCENE_LENIENT : 0u);
+}
+
+void render_args_camera(render_args *a, const scene_data *sd)
+{
+    const int *have = a->have;
+    if (!sd->has_camera && !have[0]) cli_fail("render", "%s has no camera: give --eye and --at", a->scene);
+    camera cam = a->cam;
+    a->c.cam = sd->has_camera ? sd->cam : cam;
+    if (have[0]) memcpy(a->c.cam.eye, cam.eye, sizeof cam.eye);
+    if (have[1]) memcpy(a->c.cam.at, cam.at, sizeof cam.at);
+    if (have[2]) memcpy(a->c.cam.up, cam.up, sizeof cam.up);
+    if (have[3]) a->c.cam.fovy_deg = cam.fovy_deg;
+}
+
+void render_write_outputs(const render_args *a, const rs_scene *s, const render_result *r)
+{
+    const render_cfg c = a->c;
+    const char *out = a->out, *depth_out = a->depth_out, *prim_out = a->prim_out, *heat_out = a->heat_out;
+    const int quiet = a->quiet;
+    write_or_fail(out, c.w, c.h, r->rgb);
     size_t npx = (size_t)c.w * (size_t)c.h;
     float *aux = malloc(3 * npx * sizeof(float));
     if (!aux) cli_fail("render", "out of memory for the extra outputs");
     if (depth_out) {
         float maxd = 0;
         for (size_t i = 0; i < npx; i++)
-            if (isfinite(r.depth[i]) && r.depth[i] > maxd) maxd = r.depth[i];
+            if (isfinite(r->depth[i]) && r->depth[i] > maxd) maxd = r->depth[i];
         int raw = strstr(depth_out, ".exr") != NULL;
         for (size_t i = 0; i < npx; i++) {
-            float d = isfinite(r.depth[i]) ? (raw ? r.depth[i] : r.depth[i] / (maxd > 0 ? maxd : 1)) : (raw ? INFINITY : 1.0f);
+            float d = isfinite(r->depth[i]) ? (raw ? r->depth[i] : r->depth[i] / (maxd > 0 ? maxd : 1)) : (raw ? INFINITY : 1.0f);
             aux[3 * i] = aux[3 * i + 1] = aux[3 * i + 2] = d;
         }
         write_or_fail(depth_out, c.w, c.h, aux);
     }
     if (prim_out) {
         for (size_t i = 0; i < npx; i++) {
-            uint32_t p = r.prim[i], hsh = p * 2654435761u;
+            uint32_t p = r->prim[i], hsh = p * 2654435761u;
             aux[3 * i] = p == RS_INVALID ? 0 : 0.2f + 0.8f * (float)(hsh & 255) / 255.0f;
             aux[3 * i + 1] = p == RS_INVALID ? 0 : 0.2f + 0.8f * (float)((hsh >> 8) & 255) / 255.0f;
             aux[3 * i + 2] = p == RS_INVALID ? 0 : 0.2f + 0.8f * (float)((hsh >> 16) & 255) / 255.0f;
@@ -207,17 +227,39 @@ int cmd_render(int argc, char **argv)
     }
     free(aux);
     if (!quiet) {
-        uint64_t rays = r.primary_rays + r.bounce_rays;
+        uint64_t rays = r->primary_rays + r->bounce_rays;
         fprintf(stderr, "raysift render: wrote %s: %llu primary + %llu bounce rays in %.2f s, %.2f Mrays/s (shading included)\n",
-                out, (unsigned long long)r.primary_rays, (unsigned long long)r.bounce_rays, r.seconds,
-                r.seconds > 0 ? (double)rays / r.seconds * 1e-6 : 0.0);
+                out, (unsigned long long)r->primary_rays, (unsigned long long)r->bounce_rays, r->seconds,
+                r->seconds > 0 ? (double)rays / r->seconds * 1e-6 : 0.0);
     }
     if (c.stats) {
         printf("[primary rays]\n");
-        stats_print(stdout, &r.primary);
+        stats_print(stdout, &r->primary);
         printf("[bounce rays]\n");
-        stats_print(stdout, &r.bounce);
+        stats_print(stdout, &r->bounce);
     }
+}
+
+int cmd_render(int argc, char **argv)
+{
+    render_args a;
+    if (render_args_parse(argc, argv, &a)) return 0;
+    scene_data sd;
+    if (!a.quiet) fprintf(stderr, "raysift render: loading %s and building the BVH\n", a.scene);
+    rs_scene *s = cli_load_scene("render", a.scene, &sd, a.c.threads, render_args_load_flags(&a));
+    render_args_camera(&a, &sd);
+    embree_ref *e = NULL;
+    char err[1024];
+    if (a.c.kernel == RK_EMBREE) {
+        rs_mesh m = scene_data_mesh(&sd);
+        e = embree_ref_create(&m, 0, 0, a.c.threads, err, sizeof err);
+        if (!e) cli_fail("render", "%s: %s", a.scene, err);
+    }
+    if (!a.quiet) fprintf(stderr, "raysift render: %dx%d, %d spp, %dx%d tiles, %s W=%u, %u threads\n", a.c.w, a.c.h,
+                          a.c.spp, a.c.tile, a.c.tile, a.kernel_name, a.c.width, a.c.threads);
+    render_result r;
+    if (render(s, e, &sd, &a.c, &r, err, sizeof err) != 0) cli_fail("render", "%s", err);
+    render_write_outputs(&a, s, &r);
     render_result_free(&r);
     embree_ref_destroy(e);
     rs_scene_destroy(s);

@@ -2,6 +2,7 @@
 #include "cli.h"
 #include "../kernels/clock.h"
 #include "embree_ref.h"
+#include "cmd_trace.h"
 #include "rayfile.h"
 #include "stats_print.h"
 
@@ -67,7 +68,7 @@ static void check_writable(const char *path)
     if (access(dir, W_OK) != 0) cli_fail("trace", "%s: cannot write: directory %s is not writable", path, dir);
 }
 
-int cmd_trace(int argc, char **argv)
+int trace_args_parse(int argc, char **argv, trace_args *ta)
 {
     const char *scene = NULL, *in = NULL, *out = NULL;
     const cli_kernel *kern = cli_kernel_parse("trace", "wide", 1);
@@ -78,7 +79,7 @@ int cmd_trace(int argc, char **argv)
     size_t stream_size = 0, single_below = 0; /* 0: the scene's stream size */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { if (cli_rank == 0) usage(); return 1; }
         else if (!strcmp(a, "--scene")) scene = cli_value("trace", argc, argv, &i);
         else if (!strcmp(a, "--rays")) in = cli_value("trace", argc, argv, &i);
         else if (!strcmp(a, "--out")) out = cli_value("trace", argc, argv, &i);
@@ -114,77 +115,105 @@ int cmd_trace(int argc, char **argv)
     if (stats && is_embree) cli_fail("trace", "--stats is not available for --kernel %s", kern->name);
     check_writable(out);
 
+    *ta = (trace_args){ scene, in, out, kern, isect, bnd, any, quiet, emode, ecall, stats, lenient,
+                        threads, width, repeat, stream_size, single_below };
+    return 0;
+}
+
+unsigned trace_args_load_flags(const trace_args *a)
+{
+    return (a->quiet ? SCENE_QUIET : 0u) | (a->lenient ? SCENE_LENIENT : 0u);
+}
+
+void trace_args_options(const trace_args *a, rs_options *opt, rs_stats *st)
+{
+    rs_options_default(opt);
+    opt->kernel = (rs_kernel)a->kern->lib;
+    opt->width = a->width;
+    opt->single_below = a->single_below;
+    opt->stream_size = a->stream_size;
+    opt->stats = a->stats ? st : NULL;
+    opt->isect = a->isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
+    opt->robust_bounds = a->bnd == 0;
+    opt->threads = a->threads;
+}
+
+rs_status trace_args_run(const trace_args *a, const rs_scene *s, const embree_ref *e, const rs_rays *rays,
+                         size_t n, rs_hit *hits, rs_stats *st)
+{
+    if (e && a->kern->embree_plain) {
+        embree_plain_trace(e, rays, n, hits, a->any, (embree_call)a->ecall, a->threads, 0);
+        return RS_OK;
+    }
+    if (e) {
+        embree_ref_trace(e, rays, n, hits, a->any, (embree_call)a->ecall, a->threads);
+        return RS_OK;
+    }
+    rs_options opt;
+    trace_args_options(a, &opt, st);
+    return a->any ? rs_trace_any(s, rays, n, hits, &opt) : rs_trace_closest(s, rays, n, hits, &opt);
+}
+
+void trace_args_summary(const trace_args *a, size_t n, size_t nhits, double dt, const char *extra)
+{
+    if (a->quiet) return;
+    const int is_embree = a->kern->lib < 0;
+    char wdesc[32] = "";
+    if (!is_embree && a->kern->lib != RS_KERNEL_SCALAR) snprintf(wdesc, sizeof wdesc, " W=%u", a->width);
+    else if (is_embree) snprintf(wdesc, sizeof wdesc, " %s", embree_call_name((embree_call)a->ecall));
+    fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s%s, %u threads%s)\n",
+            n, nhits, dt, dt > 0 ? n / dt * 1e-6 : 0.0, a->kern->name, wdesc, a->any ? " any-hit" : "", a->threads, extra);
+}
+
+int cmd_trace(int argc, char **argv)
+{
+    trace_args a;
+    if (trace_args_parse(argc, argv, &a)) return 0;
+    const int is_embree = a.kern->lib < 0;
     char err[1024];
     ray_buffer rb;
-    if (rayfile_read(in, &rb, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+    if (rayfile_read(a.in, &rb, err, sizeof err) != 0) cli_fail("trace", "%s", err);
     scene_data sd;
     rs_scene *s = NULL;
     embree_ref *e = NULL;
-    const unsigned load_flags = (quiet ? SCENE_QUIET : 0u) | (lenient ? SCENE_LENIENT : 0u);
-    if (kern->embree_plain) {
+    if (a.kern->embree_plain) {
         rs_rays v = ray_buffer_view(&rb);
         size_t bad = embree_plain_first_unfit(&v, rb.count);
         if (bad < rb.count)
-            cli_fail("trace", "%s: ray %zu is unfit for --kernel embree-plain (NaN/Inf, a zero or huge direction, or tnear < 0); use --kernel embree", in, bad);
+            cli_fail("trace", "%s: ray %zu is unfit for --kernel embree-plain (NaN/Inf, a zero or huge direction, or tnear < 0); use --kernel embree", a.in, bad);
     }
     if (is_embree) {
-        if (scene_load(scene, &sd, load_flags, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+        if (scene_load(a.scene, &sd, trace_args_load_flags(&a), err, sizeof err) != 0) cli_fail("trace", "%s", err);
         rs_mesh m = scene_data_mesh(&sd);
-        e = embree_ref_create(&m, emode == 1, any && !kern->embree_plain, threads, err, sizeof err);
-        if (!e) cli_fail("trace", "%s: %s", scene, err);
+        e = embree_ref_create(&m, a.emode == 1, a.any && !a.kern->embree_plain, a.threads, err, sizeof err);
+        if (!e) cli_fail("trace", "%s: %s", a.scene, err);
     } else {
-        s = cli_load_scene("trace", scene, &sd, threads, load_flags);
+        s = cli_load_scene("trace", a.scene, &sd, a.threads, trace_args_load_flags(&a));
     }
     rs_hit *hits = malloc((rb.count ? rb.count : 1) * sizeof *hits);
-    if (!hits) cli_fail("trace", "%s: out of memory for %zu hits", in, rb.count);
+    if (!hits) cli_fail("trace", "%s: out of memory for %zu hits", a.in, rb.count);
     rs_rays rays = ray_buffer_view(&rb);
     rs_stats st;
-    memset(&st, 0, sizeof st);
-    double *times = malloc(repeat * sizeof *times);
+    double *times = malloc(a.repeat * sizeof *times);
     if (!times) cli_fail("trace", "out of memory");
-    for (unsigned rep = 0; rep < repeat; rep++) {
-        /* counters: one run's worth */
-        memset(&st, 0, sizeof st);
+    for (unsigned rep = 0; rep < a.repeat; rep++) {
+        memset(&st, 0, sizeof st); /* counters: one run's worth */
         double t0 = rs_clock_seconds();
-        if (e && kern->embree_plain) {
-            embree_plain_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads, 0);
-        } else if (e) {
-            embree_ref_trace(e, &rays, rb.count, hits, any, (embree_call)ecall, threads);
-        } else {
-            rs_options opt;
-            rs_options_default(&opt);
-            opt.kernel = (rs_kernel)kern->lib;
-            opt.width = width;
-            opt.single_below = single_below;
-            opt.stream_size = stream_size;
-            opt.stats = stats ? &st : NULL;
-            opt.isect = isect ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
-            opt.robust_bounds = bnd == 0;
-            opt.threads = threads;
-            rs_status rc = any ? rs_trace_any(s, &rays, rb.count, hits, &opt)
-                               : rs_trace_closest(s, &rays, rb.count, hits, &opt);
-            if (rc != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(rc));
-        }
+        rs_status rc = trace_args_run(&a, s, e, &rays, rb.count, hits, &st);
+        if (rc != RS_OK) cli_fail("trace", "trace failed: %s", rs_status_string(rc));
         times[rep] = rs_clock_seconds() - t0;
     }
-    for (unsigned a = 1; a < repeat; a++) /* insertion sort: median */
-        for (unsigned b = a; b > 0 && times[b - 1] > times[b]; b--) {
-            double x = times[b]; times[b] = times[b - 1]; times[b - 1] = x;
+    for (unsigned i = 1; i < a.repeat; i++) /* insertion sort: median */
+        for (unsigned j = i; j > 0 && times[j - 1] > times[j]; j--) {
+            double x = times[j]; times[j] = times[j - 1]; times[j - 1] = x;
         }
-    double dt = times[repeat / 2];
+    double dt = times[a.repeat / 2];
     free(times);
-    if (hitfile_write(out, hits, rb.count, err, sizeof err) != 0) cli_fail("trace", "%s", err);
-    if (!quiet) {
-        size_t nh = 0;
-        for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
-        char wdesc[32] = "";
-        if (!is_embree && kern->lib != RS_KERNEL_SCALAR) snprintf(wdesc, sizeof wdesc, " W=%u", width);
-        else if (is_embree) snprintf(wdesc, sizeof wdesc, " %s", embree_call_name((embree_call)ecall));
-        fprintf(stderr, "raysift trace: %zu rays, %zu hits, %.3f s, %.2f Mrays/s (%s%s%s, %u threads)\n",
-                rb.count, nh, dt, dt > 0 ? rb.count / dt * 1e-6 : 0.0, kern->name, wdesc,
-                any ? " any-hit" : "", threads);
-    }
-    if (stats) stats_print(stdout, &st);
+    if (hitfile_write(a.out, hits, rb.count, err, sizeof err) != 0) cli_fail("trace", "%s", err);
+    size_t nh = 0;
+    for (size_t i = 0; i < rb.count; i++) nh += hits[i].prim != RS_INVALID;
+    trace_args_summary(&a, rb.count, nh, dt, "");
+    if (a.stats) stats_print(stdout, &st);
     free(hits);
     ray_buffer_free(&rb);
     rs_scene_destroy(s);

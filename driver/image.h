@@ -1,6 +1,7 @@
 /* Image output through OpenImageIO (driver/image_oiio.cpp): EXR gets linear float RGB,
  * PNG (and any 8-bit format) gets sRGB-encoded, clamped values. Written to a temporary
- * file beside the target and renamed into place: a failed write leaves no partial file. */
+ * file beside the target and renamed into place: a failed write leaves no partial file.
+ * No time stamp is written (EXR's capDate is empty), so equal pixels are equal files. */
 #ifndef RS_IMAGE_H
 #define RS_IMAGE_H
 

@@ -55,6 +55,9 @@ extern "C" int image_write_rgb(const char *path, int w, int h, const float *rgb,
         OIIO::ImageSpec spec(w, h, 3, linear ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::UINT8);
         if (extension(path) == "exr") spec.set_format(OIIO::TypeDesc::FLOAT);
         spec.attribute("oiio:ColorSpace", linear ? "Linear" : "sRGB");
+        // no capture date (OpenImageIO stamps the time otherwise): the same render writes
+        // the same bytes, from raysift or raysift-mpi, today or tomorrow
+        spec.attribute("DateTime", "");
         std::vector<float> px((size_t)w * (size_t)h * 3);
         for (size_t i = 0; i < px.size(); i++) px[i] = linear ? rgb[i] : srgb(rgb[i]);
         std::string tmp = std::string(path) + ".tmp." + std::to_string((long)getpid());

@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -90,24 +91,39 @@ static FILE *open_checked(const char *path, const char *magic, size_t record, ui
     return f;
 }
 
-int rayfile_read(const char *path, ray_buffer *rb, char *err, size_t errlen)
+/* Rays [first, first + *count) of the checked file (*count = SIZE_MAX: to the end). */
+static int read_rays(const char *path, size_t first, size_t count, size_t *total, ray_buffer *rb, char *err,
+                     size_t errlen)
 {
     uint64_t n;
     memset(rb, 0, sizeof *rb);
     FILE *f = open_checked(path, RAYS_MAGIC, 32, &n, err, errlen);
     if (!f) return -1;
-    if (n > SIZE_MAX / 64 || ray_buffer_alloc(rb, (size_t)n) != 0) {
-        snprintf(err, errlen, "%s: %llu rays do not fit in memory", path, (unsigned long long)n);
+    if (total) *total = (size_t)n;
+    if (count == SIZE_MAX) count = first <= n ? (size_t)n - first : 0;
+    if (first > n || count > n - first) {
+        snprintf(err, errlen, "%s: rays %zu..%zu asked of a file of %llu", path, first, first + count, (unsigned long long)n);
         fclose(f);
+        return -1;
+    }
+    if (count > SIZE_MAX / 64 || ray_buffer_alloc(rb, count) != 0) {
+        snprintf(err, errlen, "%s: %zu rays do not fit in memory", path, count);
+        fclose(f);
+        return -1;
+    }
+    if (first > 0 && fseeko(f, (off_t)(HEADER_BYTES + 32 * (uint64_t)first), SEEK_SET) != 0) {
+        snprintf(err, errlen, "%s: cannot seek to ray %zu: %s", path, first, strerror(errno));
+        fclose(f);
+        ray_buffer_free(rb);
         return -1;
     }
     enum { CHUNK = 4096 };
     float buf[CHUNK * 8];
     size_t done = 0;
-    while (done < n) {
-        size_t k = n - done < CHUNK ? (size_t)(n - done) : CHUNK;
+    while (done < count) {
+        size_t k = count - done < CHUNK ? count - done : CHUNK;
         if (fread(buf, 32, k, f) != k) {
-            snprintf(err, errlen, "%s: read error after %zu rays", path, done);
+            snprintf(err, errlen, "%s: read error after %zu rays", path, first + done);
             fclose(f);
             ray_buffer_free(rb);
             return -1;
@@ -120,6 +136,26 @@ int rayfile_read(const char *path, ray_buffer *rb, char *err, size_t errlen)
     }
     fclose(f);
     return 0;
+}
+
+int rayfile_read(const char *path, ray_buffer *rb, char *err, size_t errlen)
+{
+    return read_rays(path, 0, SIZE_MAX, NULL, rb, err, errlen);
+}
+
+int rayfile_count(const char *path, size_t *count, char *err, size_t errlen)
+{
+    uint64_t n;
+    FILE *f = open_checked(path, RAYS_MAGIC, 32, &n, err, errlen);
+    if (!f) return -1;
+    fclose(f);
+    *count = (size_t)n;
+    return 0;
+}
+
+int rayfile_read_range(const char *path, size_t first, size_t count, ray_buffer *rb, char *err, size_t errlen)
+{
+    return read_rays(path, first, count, NULL, rb, err, errlen);
 }
 
 int hitfile_read(const char *path, rs_hit **hits, size_t *count, char *err, size_t errlen)
@@ -200,4 +236,51 @@ int hitfile_write(const char *path, const rs_hit *hits, size_t count, char *err,
     int ok = fwrite(HITS_MAGIC, 1, 8, f) == 8 && fwrite(&n, 8, 1, f) == 1 &&
              (count == 0 || fwrite(hits, sizeof(rs_hit), count, f) == count);
     return finish_temp(f, tmp, path, ok, err, errlen);
+}
+
+int hitfile_create(const char *path, size_t count, char *tmp, size_t tmplen, char *err, size_t errlen)
+{
+    FILE *f = open_temp(path, tmp, tmplen, err, errlen);
+    if (!f) return -1;
+    uint64_t n = count;
+    int ok = fwrite(HITS_MAGIC, 1, 8, f) == 8 && fwrite(&n, 8, 1, f) == 1 && fflush(f) == 0 &&
+             ftruncate(fileno(f), (off_t)(HEADER_BYTES + sizeof(rs_hit) * n)) == 0;
+    if (fclose(f) != 0) ok = 0;
+    if (!ok) {
+        snprintf(err, errlen, "%s: write failed (disk full?)", path);
+        unlink(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int hitfile_put(const char *tmp, const char *path, size_t first, const rs_hit *hits, size_t count, char *err,
+                size_t errlen)
+{
+    int fd = open(tmp, O_WRONLY);
+    if (fd < 0) { snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno)); return -1; }
+    const char *p = (const char *)hits;
+    size_t left = count * sizeof(rs_hit);
+    off_t at = (off_t)(HEADER_BYTES + sizeof(rs_hit) * (uint64_t)first);
+    while (left > 0) {
+        ssize_t w = pwrite(fd, p, left, at);
+        if (w <= 0) {
+            snprintf(err, errlen, "%s: write failed (disk full?)", path);
+            close(fd);
+            return -1;
+        }
+        p += w;
+        at += w;
+        left -= (size_t)w;
+    }
+    if (close(fd) != 0) { snprintf(err, errlen, "%s: write failed (disk full?)", path); return -1; }
+    return 0;
+}
+
+int hitfile_commit(const char *tmp, const char *path, int ok, char *err, size_t errlen)
+{
+    if (ok && rename(tmp, path) == 0) return 0;
+    if (ok) snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+    unlink(tmp);
+    return ok ? -1 : 0;
 }

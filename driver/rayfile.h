@@ -31,9 +31,26 @@ int rayfile_read(const char *path, ray_buffer *rb, char *err, size_t errlen);
 /* Writes a rays file atomically (temporary file, then rename): on failure nothing is left. */
 int rayfile_write(const char *path, const ray_buffer *rb, char *err, size_t errlen);
 
+/* The ray count of a rays file, checked as rayfile_read checks it (magic; the size is
+   exactly the header and the count's records). Same error contract. */
+int rayfile_count(const char *path, size_t *count, char *err, size_t errlen);
+/* Reads rays [first, first + count) of a rays file (checked whole as above; a range past
+   the end is an error). Same error contract. raysift-mpi's ranks read their slices so. */
+int rayfile_read_range(const char *path, size_t first, size_t count, ray_buffer *rb, char *err, size_t errlen);
+
 /* Reads a hits file into a new array (*hits, *count). Same error contract. */
 int hitfile_read(const char *path, rs_hit **hits, size_t *count, char *err, size_t errlen);
 /* Writes a hits file atomically. */
 int hitfile_write(const char *path, const rs_hit *hits, size_t count, char *err, size_t errlen);
+
+/* A hits file written by several processes (raysift-mpi): hitfile_create makes the
+   temporary file beside path (its name into tmp) with the header and room for count
+   records; each process hitfile_put's its records [first, first + count) at their
+   offsets; hitfile_commit renames it into place if ok, else removes it (returns -1 with
+   err only if ok and the rename failed). */
+int hitfile_create(const char *path, size_t count, char *tmp, size_t tmplen, char *err, size_t errlen);
+int hitfile_put(const char *tmp, const char *path, size_t first, const rs_hit *hits, size_t count, char *err,
+                size_t errlen);
+int hitfile_commit(const char *tmp, const char *path, int ok, char *err, size_t errlen);
 
 #endif /* RS_RAYFILE_H */

@@ -87,7 +87,7 @@ static void trace(const rs_scene *s, const embree_ref *e, const render_cfg *c, c
 
 static void render_tile(const rs_scene *s, const embree_ref *e, const render_cfg *c,
                         int tx, int ty, tile_ws *w, render_result *out, const shade_ctx *sc0,
-                        rs_stats *pst, rs_stats *bst)
+                        rs_stats *pst, rs_stats *bst, uint64_t *nprimary, uint64_t *nbounce)
 {
     size_t npix = tile_pixels(c, tx * c->tile, ty * c->tile, w->pix);
     size_t n = npix * (size_t)c->spp;
@@ -139,10 +139,10 @@ static void render_tile(const rs_scene *s, const embree_ref *e, const render_cfg
     }
     size_t hits = 0;
     for (size_t i = 0; i < n; i++) hits += w->h1[i].prim != RS_INVALID;
-#pragma omp atomic
-    out->primary_rays += n;
-#pragma omp atomic
-    out->bounce_rays += hits;
+    *nprimary = n;
+    *nbounce = hits;
+    __atomic_add_fetch(&out->primary_rays, (uint64_t)n, __ATOMIC_RELAXED);
+    __atomic_add_fetch(&out->bounce_rays, (uint64_t)hits, __ATOMIC_RELAXED);
 }
 
 static void progress(const render_cfg *c, size_t done, size_t total, uint64_t rays, double t0, int final)
@@ -170,6 +170,41 @@ static int region_selected(const render_cfg *c, int tx, int ty)
     return region % c->tile_stride == 0;
 }
 
+static int tiles_x(const render_cfg *c) { return (c->w + c->tile - 1) / c->tile; }
+
+long render_tile_count(const render_cfg *c)
+{
+    return (long)tiles_x(c) * (long)((c->h + c->tile - 1) / c->tile);
+}
+
+int render_tile_selected(const render_cfg *c, long t)
+{
+    return region_selected(c, (int)(t % tiles_x(c)), (int)(t / tiles_x(c)));
+}
+
+size_t render_tile_pixels(const render_cfg *c, long t, uint32_t *pix)
+{
+    return tile_pixels(c, (int)(t % tiles_x(c)) * c->tile, (int)(t / tiles_x(c)) * c->tile, pix);
+}
+
+/* The tiles of one process (no deal): the selected ones, in scan order, to whichever
+   thread asks next. */
+typedef struct local_deal {
+    const render_cfg *c;
+    long next, total;
+} local_deal;
+
+static long local_next(local_deal *d)
+{
+    for (;;) {
+        long t;
+#pragma omp atomic capture
+        t = d->next++;
+        if (t >= d->total) return -1;
+        if (render_tile_selected(d->c, t)) return t;
+    }
+}
+
 int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const render_cfg *c,
            render_result *out, char *err, size_t errlen)
 {
@@ -193,8 +228,15 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
         if (d > 0) diag += d * d;
     }
     shade_ctx sc = { sd, c->width, c->seed, 0.1f * sqrtf(diag > 0 ? diag : 1.0f), NULL };
-    int ntx = (c->w + c->tile - 1) / c->tile, nty = (c->h + c->tile - 1) / c->tile;
-    size_t total = (size_t)ntx * (size_t)nty, done = 0;
+    const long total = render_tile_count(c);
+    long selected = 0;
+    for (long t = 0; t < total; t++) selected += render_tile_selected(c, t);
+    local_deal ld = { c, 0, total };
+    const render_deal *deal = c->deal;
+    if (deal && deal->start(deal->ctx, out, err, errlen) != 0) {
+        render_result_free(out);
+        return -1;
+    }
     int failed = 0;
     double t0 = rs_clock_seconds();
     size_t tpix = (size_t)c->tile * (size_t)c->tile;
@@ -209,15 +251,15 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
 #pragma omp atomic write
             failed = 1;
         }
-#pragma omp for schedule(dynamic, 1)
-        for (long t = 0; t < (long)total; t++) {
-            if (!ok || !region_selected(c, (int)(t % ntx), (int)(t / ntx))) continue;
-            render_tile(s, e, c, (int)(t % ntx), (int)(t / ntx), &w, out, &sc, c->stats ? &pst : NULL,
-                        c->stats ? &bst : NULL);
-            size_t d;
-#pragma omp atomic capture
-            d = ++done;
-            if (c->progress == 2 && omp_get_thread_num() == 0) progress(c, d, total, out->primary_rays + out->bounce_rays, t0, 0);
+        /* a thread without buffers takes no tile (the others render them all) */
+        for (long t; ok && (t = deal ? deal->next(deal->ctx) : local_next(&ld)) >= 0;) {
+            uint64_t pr = 0, br = 0;
+            render_tile(s, e, c, (int)(t % tiles_x(c)), (int)(t / tiles_x(c)), &w, out, &sc, c->stats ? &pst : NULL,
+                        c->stats ? &bst : NULL, &pr, &br);
+            if (deal) deal->done(deal->ctx, t, out, pr, br);
+            uint64_t d = __atomic_add_fetch(&out->tiles_done, 1, __ATOMIC_RELAXED);
+            if (c->progress == 2 && omp_get_thread_num() == 0)
+                progress(c, (size_t)d, (size_t)selected, out->primary_rays + out->bounce_rays, t0, 0);
         }
         if (c->stats) {
 #pragma omp critical(render_stats)
@@ -229,13 +271,17 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
         }
         ws_free(&w);
     }
+    if (deal && deal->finish(deal->ctx, !failed, err, errlen) != 0) {
+        render_result_free(out);
+        return -1;
+    }
     out->seconds = rs_clock_seconds() - t0;
     if (failed) {
         render_result_free(out);
         snprintf(err, errlen, "out of memory for the tile buffers (tile %d, spp %d)", c->tile, c->spp);
         return -1;
     }
-    progress(c, total, total, out->primary_rays + out->bounce_rays, t0, 1);
+    progress(c, (size_t)selected, (size_t)selected, out->primary_rays + out->bounce_rays, t0, 1);
     return 0;
 }
 
