@@ -67,10 +67,19 @@ BENCH_SRC  := bench/timing.c bench/scene_pick.c
 BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency \
               $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling $(BUILD)/bench/rsbench-memory
 
-.PHONY: all deps check test test-unit test-python test-asan test-portable bench install clean help
+# raysift-mpi (driver/mpi/, docs/distributed.md): the driver's objects with an MPI main,
+# built with Open MPI's compiler wrapper where it is installed (make test and make bench
+# install it); the plain raysift has no MPI dependency.
+MPICC   ?= mpicc
+MPI_SRC := $(wildcard driver/mpi/*.c)
+MPI_OBJ := $(MPI_SRC:driver/mpi/%.c=$(BUILD)/mpi/%.o)
+HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo 1)
+MPI_BIN := $(if $(HAVE_MPI),$(BUILD)/raysift-mpi)
+
+.PHONY: all deps check test test-unit test-python test-mpi test-asan test-portable bench install clean help
 .SECONDARY:
 EXTRA_TEST := $(BUILD)/tests/example_embed $(BUILD)/tests/header_cxx
-all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
+all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(MPI_BIN) $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
 
 help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
@@ -78,6 +87,7 @@ help:
 	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
 	@echo "make test-python  the Python package's tests and trimesh's ray tests, in $(VENV)"
+	@echo "make test-mpi   raysift-mpi (render, trace, faults) against raysift, 1-3 ranks"
 	@echo "make fuzz       libFuzzer targets (glTF, ray files, kernels), FUZZ_SECONDS each (default 60)"
 	@echo "make install    PREFIX=$(PREFIX) DESTDIR=...: header, libraries, raysift.pc, raysift"
 	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
@@ -107,6 +117,11 @@ $(BUILD)/drv/%.o: driver/%.c $(BUILD_FILES)
 $(BUILD)/drv/%.o: driver/%.cpp $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) -c $< -o $@
+$(BUILD)/mpi/%.o: driver/mpi/%.c $(BUILD_FILES)
+	@mkdir -p $(@D)
+	$(MPICC) $(DFLAGS) -c $< -o $@
+$(BUILD)/raysift-mpi: $(MPI_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a
+	$(MPICC) -o $@ $(MPI_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS) -lpthread
 $(BUILD)/tests/%.o: tests/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -c $< -o $@
@@ -145,6 +160,7 @@ $(BUILD)/tests/header_cxx: tests/header_cxx.cpp $(BUILD)/libraysift.a
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory test-unit
+	@$(MAKE) --no-print-directory test-mpi
 	@$(MAKE) --no-print-directory test-python
 	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory bench QUICK=1
@@ -175,6 +191,11 @@ test-python: $(BUILD)/libraysift.so $(BUILD)/raysift
 	@$(VENV)/bin/python -m pip install -q --disable-pip-version-check ./python
 	cd python/tests && RAYSIFT=$(abspath $(BUILD)/raysift) $(abspath $(VENV))/bin/python -m pytest -q -p no:cacheprovider .
 	$(VENV)/bin/python python/trimesh_suite/run.py $(BUILD)/trimesh-sdist
+
+# raysift-mpi against raysift, byte for byte, with 1-3 ranks oversubscribing the cores, and
+# its fault cases (tests/mpi/test_mpi.sh).
+test-mpi: $(BUILD)/raysift $(BUILD)/raysift-mpi
+	prove --exec sh tests/mpi/test_mpi.sh :: $(BUILD)
 
 # The fast inner loop: no package check, no sanitizers, fuzzers or bench; the test suite
 # with its smaller workloads (RAYSIFT_FAST, as under the sanitizers).

@@ -15,6 +15,7 @@ if [ "$MODE" = quick ]; then
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
   PY_RES=64; PY_SCENES="cornellbox-glossy"
+  MPI_SCENE=cornellbox-glossy; MPI_RES=128; MPI_SPP=4
 else
   EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
@@ -22,6 +23,7 @@ else
   # both libraries' scenes and Embree's build) the largest fits 24 GiB with room to spare
   SCALE_N="10000 100000 1000000 4000000 16000000"; SCALE_RAYS=1000000; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
   PY_RES=1024; PY_SCENES="cornellbox-glossy conference sibenik dragon"
+  MPI_SCENE=conference; MPI_RES=512; MPI_SPP=16
 fi
 T0=$(date +%s)
 stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
@@ -32,21 +34,21 @@ case "$assets" in
   *) ABSENT=0 ;;
 esac
 
-stamp "1/7 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
+stamp "1/8 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
 # shellcheck disable=SC2086
 "$B/rsbench-efficiency" "$OUT/efficiency.csv" "$EFF_RES" "$EFF_SPP" "$EFF_STRIDE" $SCENES > "$OUT/efficiency.txt"
-stamp "2/7 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
+stamp "2/8 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
-stamp "3/7 speed against error"
+stamp "3/8 speed against error"
 "$B/rsbench-error" "$OUT/error.csv" "$OUT/error_holes.csv" "$ERR_K" "$ERR_RAYS" "$ERR_RES" "$RUNS" conference > "$OUT/error.txt"
-stamp "4/7 memory and build"
+stamp "4/8 memory and build"
 # shellcheck disable=SC2086
 "$B/rsbench-memory" "$OUT/memory.csv" "$RUNS" $SCENES > "$OUT/memory.txt"
-stamp "5/7 scaling: forests up to $(echo $SCALE_N | awk '{print $NF}') triangles, $SCALE_RAYS random rays"
+stamp "5/8 scaling: forests up to $(echo $SCALE_N | awk '{print $NF}') triangles, $SCALE_RAYS random rays"
 # shellcheck disable=SC2086
 "$B/rsbench-scaling" "$OUT/scaling_triangles.csv" "$OUT/scaling_stream.csv" "$OUT/scaling_length.csv" "$SCALE_RAYS" "$TP_RES" "$RUNS" "$LEN_SCENE" $SCALE_N > "$OUT/scaling.txt"
-stamp "6/7 pictures"
+stamp "6/8 pictures"
 for s in $SCENES; do
   name=$(echo "$s" | tr ':' '_')
   "$BUILD/raysift" render --scene "$s" --res "$PIC_RES" --spp "$PIC_SPP" --out "$OUT/render_$name.png" --quiet 2>/dev/null ||
@@ -55,12 +57,15 @@ done
 "$BUILD/raysift" render --scene "$LEN_SCENE" --res "$PIC_RES" --spp 1 --out "$OUT/render_tmp.png" --heatmap-out "$OUT/heatmap_$LEN_SCENE.png" --quiet 2>/dev/null || true
 rm -f "$OUT/render_tmp.png"
 
-stamp "7/7 Python: the raysift package against embreex and trimesh, ${PY_RES}x${PY_RES} bounce rays"
+stamp "7/8 Python: the raysift package against embreex and trimesh, ${PY_RES}x${PY_RES} bounce rays"
 # the package installed the README's way into the venv make test uses (tools/pyenv.sh)
 sh tools/pyenv.sh "$BUILD/venv"
 "$BUILD/venv/bin/python" -m pip install -q --disable-pip-version-check ./python
 # shellcheck disable=SC2086
 "$BUILD/venv/bin/python" bench/python.py "$OUT/python.csv" "$OUT/python.md" "$BUILD/raysift" "$PY_RES" "$RUNS" $PY_SCENES
+
+stamp "8/8 distributed: raysift-mpi, ranks x threads on this machine, ${MPI_RES}x${MPI_RES} at $MPI_SPP spp"
+sh bench/distributed.sh "$BUILD" "$OUT" "$MPI_SCENE" "$MPI_RES" "$MPI_SPP" "$RUNS"
 
 # diffuse closest hit: per scene the best raysift backend and the best Embree call at 2
 # threads (rbest, ebest), and every backend's Mrays/s at each thread count (v)
@@ -269,6 +274,10 @@ echo
 echo "\`bench/python.py\` (issue 18's targets, on the conference's bounce rays: \`intersect\` at least 3x embreex's closest, \`occluded\` 2x embreex's occluded, \`intersect_all\` 30x trimesh's multiple hits, the trimesh adapter's \`intersects_first\` 5x trimesh's embreex one, each exact where those are not). The speed-up column: raysift's fastest call for that query over the row's."
 echo
 cat "$OUT/python.md"
+echo
+echo "## 8. Distributed: raysift-mpi"
+echo
+cat "$OUT/distributed.md"
 echo
 } > "$R"
 
