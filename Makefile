@@ -29,7 +29,16 @@ BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC $(OPENMP) $(SAN)
 DEPFLAGS := -MMD -MP
 BUILD_FILES := Makefile tests/fuzz/fuzz.mk
 KFLAGS   := -std=c11 $(WARN) -Wno-psabi $(BASEFLAGS) $(DEPFLAGS) -fvisibility=hidden -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
-DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver -Ioracle
+# Driver: no FMA contraction either (the SPMD shading loops must give the scalar twin's
+# bits), and no errno from sqrt, so that loops calling it can be vectorised.
+DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) $(DEPFLAGS) -ffp-contract=off -fno-math-errno -Iinclude -Idriver -Ioracle
+# The driver's SPMD units (`#pragma omp simd` loops, checked vectorised by make
+# test-simd): -fno-trapping-math lets GCC turn a choice between two computed values into a
+# vector select (under -ftrapping-math it keeps a branch around any floating-point
+# operation, which might trap, and the loop stays scalar). It changes no value: the
+# operations and their order are the same; only the exception flags raised may differ.
+SPMD_SRC   := driver/shade.c driver/raygen.c
+SPMD_FLAGS := -fno-trapping-math
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 
@@ -64,7 +73,7 @@ ORACLE_SRC := $(wildcard oracle/*.c)
 ORACLE_OBJ := $(ORACLE_SRC:oracle/%.c=$(BUILD)/oracle/%.o)
 
 BENCH_SRC  := bench/timing.c bench/scene_pick.c
-BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency \
+BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency $(BUILD)/bench/rsbench-shading \
               $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling $(BUILD)/bench/rsbench-memory
 
 # raysift-mpi (driver/mpi/, docs/distributed.md): the driver's objects with an MPI main,
@@ -76,7 +85,7 @@ MPI_OBJ := $(MPI_SRC:driver/mpi/%.c=$(BUILD)/mpi/%.o)
 HAVE_MPI := $(shell command -v $(MPICC) >/dev/null 2>&1 && echo 1)
 MPI_BIN := $(if $(HAVE_MPI),$(BUILD)/raysift-mpi)
 
-.PHONY: all deps check test test-unit test-python test-mpi test-asan test-portable bench install clean help
+.PHONY: all deps check test test-unit test-python test-mpi test-simd test-asan test-portable bench install clean help
 .SECONDARY:
 EXTRA_TEST := $(BUILD)/tests/example_embed $(BUILD)/tests/header_cxx
 all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(MPI_BIN) $(TEST_BIN) $(EXTRA_TEST) $(BENCH_BIN)
@@ -88,6 +97,7 @@ help:
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
 	@echo "make test-python  the Python package's tests and trimesh's ray tests, in $(VENV)"
 	@echo "make test-mpi   raysift-mpi (render, trace, faults) against raysift, 1-3 ranks"
+	@echo "make test-simd  every omp simd loop vectorised (GCC's report), at 4, 8, 16 lanes"
 	@echo "make fuzz       libFuzzer targets (glTF, ray files, kernels), FUZZ_SECONDS each (default 60)"
 	@echo "make install    PREFIX=$(PREFIX) DESTDIR=...: header, libraries, raysift.pc, raysift"
 	@echo "variables: ARCH=$(ARCH) OPT=$(OPT) CC=$(CC) BUILD=$(BUILD)"
@@ -113,7 +123,7 @@ $(BUILD)/lib/%.o: kernels/%.c $(BUILD_FILES)
 	$(CC) $(KFLAGS) -c $< -o $@
 $(BUILD)/drv/%.o: driver/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
-	$(CC) $(DFLAGS) -c $< -o $@
+	$(CC) $(DFLAGS) $(if $(filter $<,$(SPMD_SRC)),$(SPMD_FLAGS)) -c $< -o $@
 $(BUILD)/drv/%.o: driver/%.cpp $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CXX) $(CXXFLAGS) -c $< -o $@
@@ -161,6 +171,7 @@ test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory test-unit
 	@$(MAKE) --no-print-directory test-mpi
+	@$(MAKE) --no-print-directory test-simd
 	@$(MAKE) --no-print-directory test-python
 	@$(MAKE) --no-print-directory test-portable
 	@$(MAKE) --no-print-directory bench QUICK=1
@@ -196,6 +207,18 @@ test-python: $(BUILD)/libraysift.so $(BUILD)/raysift
 # its fault cases (tests/mpi/test_mpi.sh).
 test-mpi: $(BUILD)/raysift $(BUILD)/raysift-mpi
 	prove --exec sh tests/mpi/test_mpi.sh :: $(BUILD)
+
+# Every `#pragma omp simd` loop of the driver's SPMD units vectorised, with the build's
+# flags for this machine and for 4-, 8- and 16-lane targets (baseline x86-64: SSE2;
+# x86-64-v3: AVX2; x86-64-v4 with 512-bit vectors preferred), from GCC's vectorisation
+# report (tools/simd_check.py); then the check's own test: a marked loop that cannot be
+# vectorised must make it fail.
+SIMD_CHECK_FLAGS := -std=c11 -D_GNU_SOURCE $(WARN) -O3 -fopenmp -ffp-contract=off -fno-math-errno $(SPMD_FLAGS) -Iinclude -Idriver
+test-simd:
+	@for a in "$(ARCH)" x86-64 x86-64-v3 "x86-64-v4 -mprefer-vector-width=512"; do \
+	  python3 tools/simd_check.py $(CC) $(SIMD_CHECK_FLAGS) -march=$$a -- $(SPMD_SRC) || exit 1; done
+	@python3 tools/simd_check.py --expect-fail $(CC) $(SIMD_CHECK_FLAGS) -march=$(ARCH) -- tests/simd/not_vectorizable.c
+	@echo "test-simd: the check fails on a marked loop left scalar (tests/simd/not_vectorizable.c), as it must"
 
 # The fast inner loop: no package check, no sanitizers, fuzzers or bench; the test suite
 # with its smaller workloads (RAYSIFT_FAST, as under the sanitizers).

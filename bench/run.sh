@@ -15,7 +15,7 @@ if [ "$MODE" = quick ]; then
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
   PY_RES=64; PY_SCENES="cornellbox-glossy"
-  MPI_SCENE=cornellbox-glossy; MPI_RES=128; MPI_SPP=4
+  MPI_SCENE=cornellbox-glossy; MPI_RES=128; MPI_SPP=4; SH_RES=128
 else
   EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
@@ -23,7 +23,7 @@ else
   # both libraries' scenes and Embree's build) the largest fits 24 GiB with room to spare
   SCALE_N="10000 100000 1000000 4000000 16000000"; SCALE_RAYS=1000000; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
   PY_RES=1024; PY_SCENES="cornellbox-glossy conference sibenik dragon"
-  MPI_SCENE=conference; MPI_RES=512; MPI_SPP=16
+  MPI_SCENE=conference; MPI_RES=512; MPI_SPP=16; SH_RES=512
 fi
 T0=$(date +%s)
 stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
@@ -37,6 +37,9 @@ esac
 stamp "1/8 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP spp"
 # shellcheck disable=SC2086
 "$B/rsbench-efficiency" "$OUT/efficiency.csv" "$EFF_RES" "$EFF_SPP" "$EFF_STRIDE" $SCENES > "$OUT/efficiency.txt"
+# the shading stage alone: the scalar twin against the SPMD (omp simd) stages
+# shellcheck disable=SC2086
+"$B/rsbench-shading" "$OUT/shading.csv" "$SH_RES" "$EFF_SPP" "$RUNS" $SCENES > "$OUT/shading.txt"
 stamp "2/8 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
@@ -158,6 +161,12 @@ awk -F, 'NR > 1 { gsub(/"/, "", $1); k = $3 " W=" $5; if (!(k in seen)) { seen[k
     printf "|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "---|\n"
     for (i = 1; i <= n; i++) { k = order[i]; printf "| %s |", k; for (j = 1; j <= m; j++) printf " %s |", v[k, sorder[j]];
       printf " %s |\n", (k in paper) ? paper[k] : "" } }' "$OUT/efficiency.csv"
+echo
+echo "Shading stage alone (bench/shading.c, issue 20): stage 1 (one diffuse bounce per hit) and stage 2 (radiance) of ${SH_RES}x${SH_RES} pixels at $EFF_SPP spp in 64x64-pixel tiles, traced beforehand, one thread, Msamples/s median of $RUNS (min..max): the scalar twin (\`driver/shade_ref.c\`, one hit at a time: the stage before issue 20) against the SPMD stages (\`driver/shade.c\`: \`#pragma omp simd\` loops over SoA blocks, checked vectorised by \`make test-simd\`). Same bits: the two stages' radiance compared. Shading efficiency: the twin counts one W-wide operation per W hits of one material (the paper's notion: lanes a material group could fill), the SPMD stages the lanes their vector loops carry (hits over whole 16-lane blocks)."
+echo
+echo "| scene | samples | stage | Msamples/s | min..max | shading efficiency % | same bits |"
+echo "|---|---|---|---|---|---|---|"
+awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %s | %s | %s..%s | %s | %s |\n", $1, $2, $4, $5, $6, $7, $8, $9 }' "$OUT/shading.csv"
 echo
 echo "## 2. Throughput against Embree"
 echo

@@ -69,6 +69,62 @@ void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int j
     normalize3(d);
 }
 
+/* raygen_camera_ray for a row of pixels, as an SPMD loop: the pixel coordinates and the
+   jitter (a 64-bit hash and an integer division per pixel) in a scalar pass, the camera
+   arithmetic in a `#pragma omp simd` loop over blocks, the same operations in the same
+   order (normalize3's division by 1 where l = 0 leaves d as it is). */
+enum { CAM_BLOCK = 256 };
+
+#pragma omp declare simd uniform(fx, fy, fz, rx, ry, rz, ux, uy, uz) notinbranch
+static inline void camera_dir(float px, float py, float fx, float fy, float fz, float rx, float ry, float rz,
+                              float ux, float uy, float uz, float *dx, float *dy, float *dz)
+{
+    float x = fx + px * rx + py * ux, y = fy + px * ry + py * uy, z = fz + px * rz + py * uz;
+    float l = sqrtf(x * x + y * y + z * z), q = l > 0 ? l : 1.0f;
+    *dx = x / q;
+    *dy = y / q;
+    *dz = z / q;
+}
+
+void raygen_camera_rays(const camera *c, int w, int h, const uint32_t *pix, size_t npix, int s, int jitter,
+                        uint64_t seed, ray_buffer *rb, size_t first)
+{
+    float fwd[3] = { c->at[0] - c->eye[0], c->at[1] - c->eye[1], c->at[2] - c->eye[2] };
+    normalize3(fwd);
+    float right[3], up[3];
+    cross3(fwd, c->up, right);
+    normalize3(right);
+    cross3(right, fwd, up);
+    const float th = tanf(0.5f * c->fovy_deg * 3.14159265f / 180.0f), aspect = (float)w / (float)h;
+    const float fw = (float)w, fh = (float)h;
+    _Alignas(64) float sx[CAM_BLOCK], sy[CAM_BLOCK];
+    for (size_t b = 0; b < npix; b += CAM_BLOCK) {
+        size_t m = npix - b < CAM_BLOCK ? npix - b : CAM_BLOCK;
+        for (size_t k = 0; k < m; k++) { /* the sample's position in the image */
+            uint32_t p = pix[b + k], x = p % (uint32_t)w, y = p / (uint32_t)w;
+            float j[2] = { 0.5f, 0.5f };
+            if (jitter) hash_uniform2(seed, (uint64_t)y * (uint64_t)w + (uint64_t)x, (uint64_t)s, 0, j);
+            sx[k] = (float)x + j[0];
+            sy[k] = (float)y + j[1];
+        }
+        float *dx = rb->dir_x + first + b, *dy = rb->dir_y + first + b, *dz = rb->dir_z + first + b;
+        float *ox = rb->org_x + first + b, *oy = rb->org_y + first + b, *oz = rb->org_z + first + b;
+        float *tn = rb->tnear + first + b, *tf = rb->tfar + first + b;
+#pragma omp simd aligned(sx, sy : 64)
+        for (size_t k = 0; k < m; k++) {
+            float px = (2.0f * sx[k] / fw - 1.0f) * th * aspect;
+            float py = (1.0f - 2.0f * sy[k] / fh) * th;
+            camera_dir(px, py, fwd[0], fwd[1], fwd[2], right[0], right[1], right[2], up[0], up[1], up[2], &dx[k],
+                       &dy[k], &dz[k]);
+            ox[k] = c->eye[0];
+            oy[k] = c->eye[1];
+            oz[k] = c->eye[2];
+            tn[k] = 0.0f;
+            tf[k] = INFINITY;
+        }
+    }
+}
+
 int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buffer *out)
 {
     size_t n = (size_t)w * (size_t)h * (size_t)spp;

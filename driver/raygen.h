@@ -16,6 +16,12 @@ int raygen_random(const rs_scene *scene, size_t n, uint64_t seed, ray_buffer *ou
 void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int jitter,
                        uint64_t seed, float o[3], float d[3]);
 
+/* raygen_camera_ray's rays (the same bits) for sample s of the npix pixels pix (row-major
+   indices), written to rb's rays [first, first + npix) with tnear 0 and tfar +inf; an
+   SPMD loop (the renderer's ray generation). */
+void raygen_camera_rays(const camera *c, int w, int h, const uint32_t *pix, size_t npix, int s, int jitter,
+                        uint64_t seed, ray_buffer *rb, size_t first);
+
 /* w*h*spp camera rays, pixel-major in rows (pixel (x,y), samples consecutive). */
 int raygen_camera(const camera *c, int w, int h, int spp, uint64_t seed, ray_buffer *out);
 

@@ -92,16 +92,10 @@ static void render_tile(const rs_scene *s, const embree_ref *e, const render_cfg
     size_t npix = tile_pixels(c, tx * c->tile, ty * c->tile, w->pix);
     size_t n = npix * (size_t)c->spp;
     w->prim.count = n;
-    for (int sidx = 0; sidx < c->spp; sidx++)
-        for (size_t p = 0; p < npix; p++) {
-            size_t i = (size_t)sidx * npix + p;
-            uint32_t pix = w->pix[p];
-            float o[3], d[3];
-            raygen_camera_ray(&c->cam, c->w, c->h, (int)(pix % (uint32_t)c->w), (int)(pix / (uint32_t)c->w), sidx,
-                              c->spp > 1, c->seed, o, d);
-            ray_buffer_set(&w->prim, i, o, d, 0.0f, INFINITY);
-            w->ids[i] = (sample_id){ pix, (uint32_t)sidx };
-        }
+    for (int sidx = 0; sidx < c->spp; sidx++) {
+        raygen_camera_rays(&c->cam, c->w, c->h, w->pix, npix, sidx, c->spp > 1, c->seed, &w->prim, (size_t)sidx * npix);
+        for (size_t p = 0; p < npix; p++) w->ids[(size_t)sidx * npix + p] = (sample_id){ w->pix[p], (uint32_t)sidx };
+    }
     trace(s, e, c, &w->prim, w->h1, pst);
     shade_ctx sc = *sc0;
     sc.stats = pst;

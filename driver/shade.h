@@ -1,8 +1,9 @@
 /* The renderer's shading stages, run as stream filters (Gribble & Ramani 2008): the
  * traced primary stream is split into hits and misses, the hits are grouped by material,
  * and each group is processed W elements at a time, first to spawn one diffuse bounce ray
- * per hit, then to compute each sample's radiance. Lane use is counted in rs_stats'
- * shade_* fields (one W-wide operation per group of W elements of one material). */
+ * per hit, then to compute each sample's radiance, as `#pragma omp simd` loops over SoA
+ * blocks (shade.c). Lane use is counted in rs_stats' shade_* fields: the lanes of those
+ * vector loops, a block's padding lanes issued but inactive. */
 #ifndef RS_SHADE_H
 #define RS_SHADE_H
 
@@ -40,5 +41,15 @@ size_t shade_spawn_bounces(const shade_ctx *c, const ray_buffer *prim, const rs_
 void shade_radiance(const shade_ctx *c, const ray_buffer *prim, const rs_hit *h1,
                     const ray_buffer *bounce, const rs_hit *h2, const uint32_t *bounce_of,
                     uint32_t *order, float *rgb);
+
+/* The scalar twin of both stages (shade_ref.c): one hit at a time, the same records and
+   radiance bit for bit; its counters count one W-wide operation per W hits of one
+   material (the stages above count the lanes of their vector loops: shade.c). */
+size_t shade_ref_spawn_bounces(const shade_ctx *c, const ray_buffer *prim, const rs_hit *h1,
+                               const sample_id *ids, int keep_layout, ray_buffer *bounce,
+                               uint32_t *src, uint32_t *order);
+void shade_ref_radiance(const shade_ctx *c, const ray_buffer *prim, const rs_hit *h1,
+                        const ray_buffer *bounce, const rs_hit *h2, const uint32_t *bounce_of,
+                        uint32_t *order, float *rgb);
 
 #endif /* RS_SHADE_H */

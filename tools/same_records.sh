@@ -17,6 +17,8 @@ make -C "$work/base" -j2 --no-print-directory build/raysift >/dev/null
 make -j2 --no-print-directory "$BUILD/raysift" >/dev/null
 OLD="$work/base/build/raysift"
 NEW="$BUILD/raysift"
+# renders are compared pixel for pixel (float32 EXR), not header for header
+g++ -std=c++17 -O1 -o "$work/image_pixels" tools/image_pixels.cpp -lOpenImageIO -lOpenImageIO_Util
 scenes="proc:room proc:forest:20000 proc:soup:3000:7 proc:sphere:48"
 for s in cornellbox-glossy sibenik; do
   "$NEW" info "$s" >/dev/null 2>&1 && scenes="$scenes $s"
@@ -50,10 +52,14 @@ for s in $scenes; do
     done
   done
   for kern in scalar stream packet wide wide-packet; do
-    "$OLD" render --scene "$s" --res 96 --spp 2 --kernel "$kern" --out "$work/old.png" --quiet
-    "$NEW" render --scene "$s" --res 96 --spp 2 --kernel "$kern" --out "$work/new.png" --quiet
-    runs=$((runs + 1))
-    cmp -s "$work/old.png" "$work/new.png" || { echo "same_records: DIFFERENT: render $s --kernel $kern"; fail=1; }
+    for th in 1 2; do
+      "$OLD" render --scene "$s" --res 96 --spp 2 --kernel "$kern" --threads $th --out "$work/old.exr" --quiet
+      "$NEW" render --scene "$s" --res 96 --spp 2 --kernel "$kern" --threads $th --out "$work/new.exr" --quiet
+      "$work/image_pixels" "$work/old.exr" > "$work/old.raw"
+      "$work/image_pixels" "$work/new.exr" > "$work/new.raw"
+      runs=$((runs + 1))
+      cmp -s "$work/old.raw" "$work/new.raw" || { echo "same_records: DIFFERENT: render $s --kernel $kern --threads $th"; fail=1; }
+    done
   done
 done
 echo "same_records: $runs outputs compared against $BASE: $([ $fail = 0 ] && echo 'all identical' || echo 'some differ')"
