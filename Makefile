@@ -51,8 +51,9 @@ KERNEL_W1  := kernels/trace/scalar.c
 KERNEL_W1_ONLY := kernels/trace/all.c
 KERNEL_SIMD := kernels/trace/stream.c kernels/trace/packet.c kernels/trace/wide.c kernels/trace/wide_packet.c
 # compiled once per width without a counting twin: the all-hits walk over the wide tree
-# and the filter primitive the tests call
-CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/filter_check.c
+# and the filter primitive the tests call, and the two forms of one node's filter the bench
+# compares (vector extensions, omp simd alone)
+CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/filter_check.c kernels/trace/filter_omp.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
               $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \
@@ -73,7 +74,7 @@ ORACLE_SRC := $(wildcard oracle/*.c)
 ORACLE_OBJ := $(ORACLE_SRC:oracle/%.c=$(BUILD)/oracle/%.o)
 
 BENCH_SRC  := bench/timing.c bench/scene_pick.c
-BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency $(BUILD)/bench/rsbench-shading \
+BENCH_BIN  := $(BUILD)/bench/rsbench-throughput $(BUILD)/bench/rsbench-efficiency $(BUILD)/bench/rsbench-shading $(BUILD)/bench/rsbench-filter \
               $(BUILD)/bench/rsbench-error $(BUILD)/bench/rsbench-scaling $(BUILD)/bench/rsbench-memory
 
 # raysift-mpi (driver/mpi/, docs/distributed.md): the driver's objects with an MPI main,
@@ -208,15 +209,19 @@ test-python: $(BUILD)/libraysift.so $(BUILD)/raysift
 test-mpi: $(BUILD)/raysift $(BUILD)/raysift-mpi
 	prove --exec sh tests/mpi/test_mpi.sh :: $(BUILD)
 
-# Every `#pragma omp simd` loop of the driver's SPMD units vectorised, with the build's
-# flags for this machine and for 4-, 8- and 16-lane targets (baseline x86-64: SSE2;
+# Every `#pragma omp simd` loop of the driver's SPMD units (and of the kernels' omp simd
+# filter, at W = 4, 8, 16) vectorised, with the build's flags for this machine and for
+# 4-, 8- and 16-lane targets (baseline x86-64: SSE2;
 # x86-64-v3: AVX2; x86-64-v4 with 512-bit vectors preferred), from GCC's vectorisation
 # report (tools/simd_check.py); then the check's own test: a marked loop that cannot be
 # vectorised must make it fail.
+KFLAGS_CHECK := -std=c11 $(WARN) -Wno-psabi -O3 -fopenmp -ffp-contract=off -fno-math-errno -Iinclude -Ikernels
 SIMD_CHECK_FLAGS := -std=c11 -D_GNU_SOURCE $(WARN) -O3 -fopenmp -ffp-contract=off -fno-math-errno $(SPMD_FLAGS) -Iinclude -Idriver
 test-simd:
 	@for a in "$(ARCH)" x86-64 x86-64-v3 "x86-64-v4 -mprefer-vector-width=512"; do \
 	  python3 tools/simd_check.py $(CC) $(SIMD_CHECK_FLAGS) -march=$$a -- $(SPMD_SRC) || exit 1; done
+	@for w in 4 8 16; do for a in "$(ARCH)" x86-64; do \
+	  python3 tools/simd_check.py $(CC) $(KFLAGS_CHECK) -march=$$a -DRS_W=$$w -- kernels/trace/filter_omp.c || exit 1; done; done
 	@python3 tools/simd_check.py --expect-fail $(CC) $(SIMD_CHECK_FLAGS) -march=$(ARCH) -- tests/simd/not_vectorizable.c
 	@echo "test-simd: the check fails on a marked loop left scalar (tests/simd/not_vectorizable.c), as it must"
 

@@ -40,6 +40,8 @@ stamp "1/8 SIMD efficiency (paper's Table 1): ${EFF_RES}x${EFF_RES}, $EFF_SPP sp
 # the shading stage alone: the scalar twin against the SPMD (omp simd) stages
 # shellcheck disable=SC2086
 "$B/rsbench-shading" "$OUT/shading.csv" "$SH_RES" "$EFF_SPP" "$RUNS" $SCENES > "$OUT/shading.txt"
+# one node's filter by vector extensions and by omp simd alone
+"$B/rsbench-filter" "$OUT/filter.csv" "$SH_RES" "$RUNS" "$MPI_SCENE" > "$OUT/filter.txt"
 stamp "2/8 throughput against Embree: ${TP_RES}x${TP_RES} camera rays and their bounces, median of $RUNS"
 # shellcheck disable=SC2086
 "$B/rsbench-throughput" "$OUT/throughput.csv" "$TP_RES" "$RUNS" $SCENES > "$OUT/throughput.txt"
@@ -167,6 +169,12 @@ echo
 echo "| scene | samples | stage | Msamples/s | min..max | shading efficiency % | same bits |"
 echo "|---|---|---|---|---|---|---|"
 awk -F, 'NR > 1 { gsub(/"/, "", $1); printf "| %s | %s | %s | %s | %s..%s | %s | %s |\n", $1, $2, $4, $5, $6, $7, $8, $9 }' "$OUT/shading.csv"
+echo
+echo "One node's stream filter by hand and by the compiler (bench/filter.c, kernels/trace/filter_omp.c): the slab test of a substream against one box and the compaction of its survivors, written with GCC vector extensions (as the kernels filter: gathers, vcompress) and once more as plain C under \`#pragma omp simd simdlen(W)\` alone (a test loop writing flags, then the compaction as an OpenMP scan). $(sed -n 2p "$OUT/filter.csv" | cut -d, -f2) diffuse bounce rays of $(sed -n 2p "$OUT/filter.csv" | cut -d, -f1 | tr -d '"'), each against the 8 octants of the scene's box and each octant's survivors against its 8 octants; one thread, million ray tests per second, median of $RUNS (min..max); same output: both forms kept the same rays in the same order. Generated code and what it means: docs/performance.md."
+echo
+echo "| W | form | Mtests/s | min..max | same output |"
+echo "|---|---|---|---|---|"
+awk -F, 'NR > 1 { printf "| %s | %s | %s | %s..%s | %s |\n", $3, $4, $5, $6, $7, $9 }' "$OUT/filter.csv"
 echo
 echo "## 2. Throughput against Embree"
 echo

@@ -16,7 +16,8 @@
  *   rs_wide_packet_closest_w8 rs_wide_packet_any_w8
  *   rs_wide_packet_closest_w16 rs_wide_packet_any_w16
  * and, for the tests, rs_filter_check_w4/8/16 and rs_filter_has_hw_w4/8/16
- * (trace/filter_check.c). tests/test_exports checks that the library defines exactly
+ * (trace/filter_check.c), and for the bench rs_filter_box_vec_w4/8/16 and
+ * rs_filter_box_omp_w4/8/16 (trace/filter_omp.c). tests/test_exports checks that the library defines exactly
  * these.
  */
 #ifndef RS_KERNELS_H
@@ -97,6 +98,21 @@ size_t rs_filter_check_w8(const int32_t *in, size_t n, const float *key, float t
                           int32_t *out, int hardware);
 size_t rs_filter_check_w16(const int32_t *in, size_t n, const float *key, float threshold,
                            int32_t *out, int hardware);
+/* One node's stream filter, by vector extensions and by `#pragma omp simd` alone
+   (trace/filter_omp.c, one per width; the bench's comparison): keeps the ray indices of
+   in[0..n) whose ray (r, by index) passes the slab test against box (lo xyz, hi xyz), in
+   order, into out (room for n + 16; in readable to n + 16). Returns the count; both forms
+   give the same output. */
+typedef struct rs_filter_rays {
+    const float *ox, *oy, *oz, *ix, *iy, *iz, *tnear, *tfar; /* origin, 1 / direction, interval */
+} rs_filter_rays;
+#define RS_DECLARE_FILTER_BOX_(W) \
+    size_t rs_filter_box_vec_w##W(const rs_filter_rays *r, const int32_t *in, size_t n, const float box[6], int32_t *out); \
+    size_t rs_filter_box_omp_w##W(const rs_filter_rays *r, const int32_t *in, size_t n, const float box[6], int32_t *out);
+RS_DECLARE_FILTER_BOX_(4)
+RS_DECLARE_FILTER_BOX_(8)
+RS_DECLARE_FILTER_BOX_(16)
+
 /* 1 if the width has a hardware compress path in this build. */
 int rs_filter_has_hw_w4(void);
 int rs_filter_has_hw_w8(void);

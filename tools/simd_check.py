@@ -3,8 +3,8 @@
 
 Compiles each file with the given compiler command and GCC's vectorisation report
 (-fopt-info-vec-optimized), finds each `#pragma omp simd` (not `declare simd`) and the
-loop under it (the `for` line to its closing brace), and passes a loop only if GCC
-reported "loop vectorized" inside it. Prints one line per loop (file:line, the function,
+loop under it (the pragma line to the loop's closing brace: GCC reports a scan loop at
+its pragma), and passes a loop only if GCC reported "loop vectorized" inside it. Prints one line per loop (file:line, the function,
 vectorised or NOT, with the vector size) and exits 1 if any loop was not vectorised.
 
 usage: simd_check.py [--expect-fail] CC_COMMAND... -- FILE...
@@ -83,7 +83,7 @@ def main(argv):
                     done.setdefault(int(m.group(2)), []).append(int(m.group(3)))
             for pragma, first, last, func in loops(f):
                 total += 1
-                sizes = sorted({s for ln, v in done.items() if first and first <= ln <= last for s in v})
+                sizes = sorted({s for ln, v in done.items() if first and pragma <= ln <= last for s in v})
                 if sizes:
                     print('simd_check: %s:%d (%s): vectorized, %s-byte vectors' %
                           (f, pragma, func, '/'.join(str(s) for s in sizes)))
