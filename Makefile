@@ -210,7 +210,7 @@ test-mpi: $(BUILD)/raysift $(BUILD)/raysift-mpi
 	prove --exec sh tests/mpi/test_mpi.sh :: $(BUILD)
 
 # Every `#pragma omp simd` loop of the driver's SPMD units (and of the kernels' omp simd
-# filter, at W = 4, 8, 16) vectorised, with the build's flags for this machine and for
+# filter, at W = 4, 8, 16, and of their stream set-up from strided arrays) vectorised, with the build's flags for this machine and for
 # 4-, 8- and 16-lane targets (baseline x86-64: SSE2;
 # x86-64-v3: AVX2; x86-64-v4 with 512-bit vectors preferred), from GCC's vectorisation
 # report (tools/simd_check.py); then the check's own test: a marked loop that cannot be
@@ -222,6 +222,8 @@ test-simd:
 	  python3 tools/simd_check.py $(CC) $(SIMD_CHECK_FLAGS) -march=$$a -- $(SPMD_SRC) || exit 1; done
 	@for w in 4 8 16; do for a in "$(ARCH)" x86-64; do \
 	  python3 tools/simd_check.py $(CC) $(KFLAGS_CHECK) -march=$$a -DRS_W=$$w -- kernels/trace/filter_omp.c || exit 1; done; done
+	@for a in "$(ARCH)" x86-64; do \
+	  python3 tools/simd_check.py $(CC) $(KFLAGS_CHECK) -march=$$a -- kernels/api.c=kernels/ray_source.h || exit 1; done
 	@python3 tools/simd_check.py --expect-fail $(CC) $(SIMD_CHECK_FLAGS) -march=$(ARCH) -- tests/simd/not_vectorizable.c
 	@echo "test-simd: the check fails on a marked loop left scalar (tests/simd/not_vectorizable.c), as it must"
 

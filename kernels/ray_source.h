@@ -28,22 +28,39 @@ static inline float source_value(const void *base, ptrdiff_t stride, size_t i, i
     return ((const float *)(const void *)p)[k];
 }
 
+/* Component k of elements [b, b + m) of an array (byte stride) into out[0..m): the
+   stream set-up of a chunk, one SPMD loop per element type (strided loads, a float64 one
+   rounded to nearest by the conversion: the same float as source_value gives). */
+static inline void source_component(const void *base, ptrdiff_t stride, size_t b, size_t m, int k, rs_real type,
+                                    float *out)
+{
+    const char *p = (const char *)base + (ptrdiff_t)b * stride + (ptrdiff_t)k * (type == RS_REAL_FLOAT64 ? 8 : 4);
+    if (type == RS_REAL_FLOAT64) {
+#pragma omp simd
+        for (size_t i = 0; i < m; i++) out[i] = (float)*(const double *)(const void *)(p + (ptrdiff_t)i * stride);
+    } else {
+#pragma omp simd
+        for (size_t i = 0; i < m; i++) out[i] = *(const float *)(const void *)(p + (ptrdiff_t)i * stride);
+    }
+}
+
 /* Rays [b, b + m) of r as SoA arrays in buf (8 * m floats): *out views them as rays 0..m-1. */
 static inline void source_transpose(const rs_ray_arrays *r, size_t b, size_t m, float *buf, rs_rays *out)
 {
     float *a[8];
     for (int k = 0; k < 8; k++) a[k] = buf + (size_t)k * m;
+    for (int k = 0; k < 3; k++) {
+        source_component(r->org, r->org_stride, b, m, k, r->type, a[k]);
+        source_component(r->dir, r->dir_stride, b, m, k, r->type, a[3 + k]);
+    }
     const float tn0 = r->tnear ? source_value(r->tnear, 0, 0, 0, r->type) : 0.0f;
     const float tf0 = r->tfar ? source_value(r->tfar, 0, 0, 0, r->type) : __builtin_inff();
-    const int tn_each = r->tnear && r->tnear_stride, tf_each = r->tfar && r->tfar_stride;
-    for (size_t i = 0; i < m; i++) {
-        for (int k = 0; k < 3; k++) {
-            a[k][i] = source_value(r->org, r->org_stride, b + i, k, r->type);
-            a[3 + k][i] = source_value(r->dir, r->dir_stride, b + i, k, r->type);
-        }
-        a[6][i] = tn_each ? source_value(r->tnear, r->tnear_stride, b + i, 0, r->type) : tn0;
-        a[7][i] = tf_each ? source_value(r->tfar, r->tfar_stride, b + i, 0, r->type) : tf0;
-    }
+    if (r->tnear && r->tnear_stride) source_component(r->tnear, r->tnear_stride, b, m, 0, r->type, a[6]);
+    else
+        for (size_t i = 0; i < m; i++) a[6][i] = tn0;
+    if (r->tfar && r->tfar_stride) source_component(r->tfar, r->tfar_stride, b, m, 0, r->type, a[7]);
+    else
+        for (size_t i = 0; i < m; i++) a[7][i] = tf0;
     *out = (rs_rays){ a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7] };
 }
 

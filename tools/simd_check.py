@@ -9,6 +9,7 @@ vectorised or NOT, with the vector size) and exits 1 if any loop was not vectori
 
 usage: simd_check.py [--expect-fail] CC_COMMAND... -- FILE...
   CC_COMMAND: the compiler and its flags, e.g. gcc -std=c11 -O3 -march=x86-64 -fopenmp
+  FILE: a C file, or UNIT=HEADER: compile UNIT, check the loops of HEADER (inlined there)
   --expect-fail: the check's own test: exit 0 only if some loop is NOT vectorised.
 Standard library only (any python3)."""
 import re
@@ -67,13 +68,14 @@ def main(argv):
     bad = 0
     total = 0
     with tempfile.TemporaryDirectory() as tmp:
-        for f in files:
+        for arg in files:
+            unit, f = arg.split('=', 1) if '=' in arg else (arg, arg)
             obj = os.path.join(tmp, 'x.o')
-            r = subprocess.run(cc + ['-fopt-info-vec-optimized', '-c', f, '-o', obj],
+            r = subprocess.run(cc + ['-fopt-info-vec-optimized', '-c', unit, '-o', obj],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             if r.returncode != 0:
                 sys.stderr.write(r.stderr)
-                print('simd_check: %s: does not compile' % f)
+                print('simd_check: %s: does not compile' % unit)
                 return 2
             done = {}
             base = os.path.basename(f)
