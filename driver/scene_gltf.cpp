@@ -69,55 +69,144 @@ struct Importer {
                          k.second == 1 ? "" : "s", k.first.c_str());
     }
 
-    // A validated view of an accessor's elements.
-    struct View {
-        const unsigned char *base = nullptr;
-        size_t stride = 0, count = 0;
-        int component = 0;
-    };
+    // What an accessor is read for: the component types each use allows (glTF 2.0 3.7.2.1;
+    // KHR_mesh_quantization adds integer positions and normals when the file uses it).
+    enum Use { USE_POSITION, USE_NORMAL, USE_INDICES };
 
-    bool view(int index, int type, View &v, std::string &why)
+    bool quantized() const
+    {
+        for (const std::string &e : model.extensionsUsed)
+            if (e == "KHR_mesh_quantization") return true;
+        for (const std::string &e : model.extensionsRequired)
+            if (e == "KHR_mesh_quantization") return true;
+        return false;
+    }
+
+    bool allowed(Use use, int component, bool normalized) const
+    {
+        const int B = TINYGLTF_COMPONENT_TYPE_BYTE, UB = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                  S = TINYGLTF_COMPONENT_TYPE_SHORT, US = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                  UI = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, F = TINYGLTF_COMPONENT_TYPE_FLOAT;
+        switch (use) {
+        case USE_INDICES: return !normalized && (component == UB || component == US || component == UI);
+        case USE_POSITION:
+            return component == F ? !normalized
+                                  : quantized() && (component == B || component == UB || component == S || component == US);
+        case USE_NORMAL: return component == F ? !normalized : quantized() && normalized && (component == B || component == S);
+        }
+        return false;
+    }
+
+    static const char *use_name(Use use)
+    {
+        return use == USE_POSITION ? "POSITION" : use == USE_NORMAL ? "NORMAL" : "indices";
+    }
+
+    // Component value c of type `component` as a number: normalized integers as glTF 2.0
+    // defines them (3.11: signed c / (2^(b-1) - 1) clamped at -1, unsigned c / (2^b - 1)).
+    static double component_value(const unsigned char *p, int component, bool normalized)
+    {
+        switch (component) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); return f; }
+        case TINYGLTF_COMPONENT_TYPE_BYTE: { int8_t c; std::memcpy(&c, p, 1); return normalized ? std::fmax(c / 127.0, -1.0) : c; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0 : *p;
+        case TINYGLTF_COMPONENT_TYPE_SHORT: { int16_t c; std::memcpy(&c, p, 2); return normalized ? std::fmax(c / 32767.0, -1.0) : c; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t c; std::memcpy(&c, p, 2); return normalized ? c / 65535.0 : c; }
+        default: { uint32_t c; std::memcpy(&c, p, 4); return c; } // UNSIGNED_INT (indices)
+        }
+    }
+
+    // The bytes of count elements of elem bytes each at byteOffset in bufferView bv (its
+    // byteStride, or elem when it has none: tight_only forces tight packing, as sparse
+    // data is): *base and *stride, or false with why.
+    bool view_bytes(int bv_index, size_t byte_offset, size_t count, size_t elem, bool tight_only,
+                    const unsigned char **base, size_t *stride, std::string &why)
+    {
+        if (bv_index < 0 || (size_t)bv_index >= model.bufferViews.size()) { why = "bufferView index out of range"; return false; }
+        const tinygltf::BufferView &bv = model.bufferViews[bv_index];
+        if (bv.buffer < 0 || (size_t)bv.buffer >= model.buffers.size()) { why = "bufferView with an invalid buffer"; return false; }
+        const std::vector<unsigned char> &data = model.buffers[bv.buffer].data;
+        size_t st = bv.byteStride && !tight_only ? bv.byteStride : elem;
+        if (st < elem) { why = "byteStride smaller than the element"; return false; }
+        if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset) { why = "bufferView beyond its buffer"; return false; }
+        if (byte_offset > bv.byteLength) { why = "accessor offset beyond its bufferView"; return false; }
+        size_t room = bv.byteLength - byte_offset;
+        if (count > 0 && (room < elem || (count - 1) > (room - elem) / st)) { why = "accessor reads beyond its bufferView"; return false; }
+        *base = data.data() + bv.byteOffset + byte_offset;
+        *stride = st;
+        return true;
+    }
+
+    // Accessor `index`, of glTF type `type`, read for `use`: its count and its values
+    // (count x components, as numbers): the bufferView's elements, or zeros without one,
+    // then the sparse substitutions (glTF 2.0 3.6.2.3: indices strictly increasing and
+    // below count, values of the accessor's component type). False with why.
+    bool decode(int index, int type, Use use, size_t &count, std::vector<double> &vals, std::string &why)
     {
         if (index < 0 || (size_t)index >= model.accessors.size()) { why = "accessor index out of range"; return false; }
         const tinygltf::Accessor &a = model.accessors[index];
         if (a.type != type) { why = "accessor has the wrong type"; return false; }
-        if (a.sparse.isSparse) { why = "sparse accessors are not supported"; return false; }
-        if (a.bufferView < 0 || (size_t)a.bufferView >= model.bufferViews.size()) { why = "accessor without a valid bufferView"; return false; }
-        const tinygltf::BufferView &bv = model.bufferViews[a.bufferView];
-        if (bv.buffer < 0 || (size_t)bv.buffer >= model.buffers.size()) { why = "bufferView with an invalid buffer"; return false; }
-        const std::vector<unsigned char> &data = model.buffers[bv.buffer].data;
-        int csize = tinygltf::GetComponentSizeInBytes((uint32_t)a.componentType);
-        int ncomp = tinygltf::GetNumComponentsInType((uint32_t)a.type);
+        if (!allowed(use, a.componentType, a.normalized)) {
+            why = "component type " + std::to_string(a.componentType) + (a.normalized ? " (normalized)" : "") +
+                  " is not allowed for " + use_name(use) +
+                  (use == USE_INDICES ? " (unsigned integers)"
+                   : quantized() ? ""
+                                 : " (FLOAT; integer types need KHR_mesh_quantization)");
+            return false;
+        }
+        const int csize = tinygltf::GetComponentSizeInBytes((uint32_t)a.componentType);
+        const int ncomp = tinygltf::GetNumComponentsInType((uint32_t)a.type);
         if (csize <= 0 || ncomp <= 0) { why = "accessor with an unknown component type"; return false; }
-        size_t elem = (size_t)csize * (size_t)ncomp;
-        size_t stride = bv.byteStride ? bv.byteStride : elem;
-        if (stride < elem) { why = "byteStride smaller than the element"; return false; }
-        if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset) { why = "bufferView beyond its buffer"; return false; }
-        if (a.byteOffset > bv.byteLength) { why = "accessor offset beyond its bufferView"; return false; }
-        size_t room = bv.byteLength - a.byteOffset;
-        if (a.count > 0 && (room < elem || (a.count - 1) > (room - elem) / stride)) { why = "accessor reads beyond its bufferView"; return false; }
-        v.base = data.data() + bv.byteOffset + a.byteOffset;
-        v.stride = stride;
-        v.count = a.count;
-        v.component = a.componentType;
+        const size_t elem = (size_t)csize * (size_t)ncomp;
+        if (a.count > 0xfffffffeu) { why = "count " + std::to_string(a.count) + " is more than 2^32-2 elements"; return false; }
+        count = a.count;
+        try {
+            vals.assign(count * (size_t)ncomp, 0.0);
+        } catch (const std::bad_alloc &) {
+            why = "out of memory for " + std::to_string(count) + " elements";
+            return false;
+        }
+        if (a.bufferView >= 0) {
+            const unsigned char *base;
+            size_t stride;
+            if (!view_bytes(a.bufferView, a.byteOffset, count, elem, false, &base, &stride, why)) return false;
+            for (size_t i = 0; i < count; i++)
+                for (int k = 0; k < ncomp; k++)
+                    vals[i * ncomp + k] = component_value(base + i * stride + (size_t)k * csize, a.componentType, a.normalized);
+        } else if (!a.sparse.isSparse && a.byteOffset != 0) {
+            why = "byteOffset without a bufferView";
+            return false;
+        }
+        if (!a.sparse.isSparse) return true;
+        const int ic = a.sparse.indices.componentType;
+        if (a.sparse.count < 1 || (size_t)a.sparse.count > count) { why = "sparse count out of range"; return false; }
+        if (ic != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && ic != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            ic != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+            why = "sparse indices are not unsigned integers";
+            return false;
+        }
+        const size_t ns = (size_t)a.sparse.count, isize = (size_t)tinygltf::GetComponentSizeInBytes((uint32_t)ic);
+        const unsigned char *ib, *vb;
+        size_t istride, vstride;
+        if (a.sparse.indices.byteOffset < 0 || a.sparse.values.byteOffset < 0) { why = "sparse byteOffset is negative"; return false; }
+        if (!view_bytes(a.sparse.indices.bufferView, (size_t)a.sparse.indices.byteOffset, ns, isize, true, &ib, &istride, why) ||
+            !view_bytes(a.sparse.values.bufferView, (size_t)a.sparse.values.byteOffset, ns, elem, true, &vb, &vstride, why)) {
+            why = "sparse: " + why;
+            return false;
+        }
+        double prev = -1;
+        for (size_t s = 0; s < ns; s++) {
+            double at = component_value(ib + s * istride, ic, false);
+            if (!(at > prev) || at >= (double)count) {
+                why = "sparse index " + std::to_string((uint64_t)at) + " at " + std::to_string(s) +
+                      " is not increasing or not below the count " + std::to_string(count);
+                return false;
+            }
+            prev = at;
+            for (int k = 0; k < ncomp; k++)
+                vals[(size_t)at * ncomp + k] = component_value(vb + s * vstride + (size_t)k * csize, a.componentType, a.normalized);
+        }
         return true;
-    }
-
-    static float read_float(const View &v, size_t i, int k)
-    {
-        float f;
-        std::memcpy(&f, v.base + i * v.stride + 4 * (size_t)k, 4);
-        return f;
-    }
-
-    static uint32_t read_index(const View &v, size_t i)
-    {
-        const unsigned char *p = v.base + i * v.stride;
-        if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE) return *p;
-        if (v.component == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT) { uint16_t s; std::memcpy(&s, p, 2); return s; }
-        uint32_t u;
-        std::memcpy(&u, p, 4);
-        return u;
     }
 
     long material(int m)
@@ -152,43 +241,36 @@ struct Importer {
         reached_primitives++;
         auto pos = p.attributes.find("POSITION");
         if (pos == p.attributes.end()) return problem(where, "no POSITION attribute");
-        View vp, vn, vi;
+        std::vector<double> P, N, I;
+        size_t np = 0, nn = 0, ni = 0;
         std::string why;
-        if (!view(pos->second, TINYGLTF_TYPE_VEC3, vp, why))
+        if (!decode(pos->second, TINYGLTF_TYPE_VEC3, USE_POSITION, np, P, why))
             return problem(where + accessor_at(pos->second, "POSITION"), why);
-        if (vp.component != TINYGLTF_COMPONENT_TYPE_FLOAT)
-            return problem(where + accessor_at(pos->second, "POSITION"),
-                           "component type " + std::to_string(vp.component) + " is not FLOAT (5126)");
         bool normals = false;
         auto nrm = p.attributes.find("NORMAL");
         if (nrm != p.attributes.end()) {
-            normals = view(nrm->second, TINYGLTF_TYPE_VEC3, vn, why) &&
-                      vn.component == TINYGLTF_COMPONENT_TYPE_FLOAT && vn.count == vp.count;
+            why.clear();
+            normals = decode(nrm->second, TINYGLTF_TYPE_VEC3, USE_NORMAL, nn, N, why) && nn == np;
             if (!normals && !problem(where + accessor_at(nrm->second, "NORMAL"),
-                                     why.empty() ? "not FLOAT VEC3 with one normal per POSITION" : why))
+                                     why.empty() ? "not one normal per POSITION" : why))
                 return false;
         }
         std::vector<uint32_t> idx;
         if (p.indices >= 0) {
             why.clear();
-            if (!view(p.indices, TINYGLTF_TYPE_SCALAR, vi, why) ||
-                (vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
-                 vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
-                 vi.component != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
-                if (why.empty()) why = "indices are not unsigned integers";
+            if (!decode(p.indices, TINYGLTF_TYPE_SCALAR, USE_INDICES, ni, I, why))
                 return problem(where + accessor_at(p.indices, "indices"), why);
-            }
-            idx.resize(vi.count);
-            for (size_t i = 0; i < vi.count; i++) {
-                idx[i] = read_index(vi, i);
-                if (idx[i] >= vp.count && !lenient())
+            idx.resize(ni);
+            for (size_t i = 0; i < ni; i++) {
+                idx[i] = (uint32_t)I[i];
+                if (idx[i] >= np && !lenient())
                     return problem(where + accessor_at(p.indices, "indices"),
                                    "index " + std::to_string(idx[i]) + " at " + std::to_string(i) +
-                                       " is not below the vertex count " + std::to_string(vp.count));
+                                       " is not below the vertex count " + std::to_string(np));
             }
         } else {
-            idx.resize(vp.count);
-            for (size_t i = 0; i < vp.count; i++) idx[i] = (uint32_t)i;
+            idx.resize(np);
+            for (size_t i = 0; i < np; i++) idx[i] = (uint32_t)i;
         }
         // Triangles as index triples into this primitive's vertices.
         std::vector<uint32_t> tri;
@@ -205,21 +287,21 @@ struct Importer {
             tri.assign(idx.begin(), idx.begin() + (long)(n - n % 3));
         }
         size_t nt = tri.size() / 3;
-        if (out->triangle_count + nt > kMaxTriangles || vp.count > 0xfffffffeu ||
-            out->vertex_count + vp.count > 0xfffffffeu) {
+        if (out->triangle_count + nt > kMaxTriangles || np > 0xfffffffeu ||
+            out->vertex_count + np > 0xfffffffeu) {
             error = "scene too large: more than 2^31-1 triangles or 2^32-2 vertices after flattening";
             return false;
         }
         long mat = material(p.material);
-        long v0 = scene_data_reserve(out, vp.count, nt, normals);
+        long v0 = scene_data_reserve(out, np, nt, normals);
         if (v0 < 0 || mat < 0) { error = "out of memory"; return false; }
         glm::dmat3 nxf = glm::transpose(glm::inverse(glm::dmat3(xf)));
-        for (size_t i = 0; i < vp.count; i++) {
-            glm::dvec4 q = xf * glm::dvec4(read_float(vp, i, 0), read_float(vp, i, 1), read_float(vp, i, 2), 1.0);
+        for (size_t i = 0; i < np; i++) {
+            glm::dvec4 q = xf * glm::dvec4(P[3 * i], P[3 * i + 1], P[3 * i + 2], 1.0);
             float *dst = out->positions + 3 * ((size_t)v0 + i);
             dst[0] = (float)q.x; dst[1] = (float)q.y; dst[2] = (float)q.z;
             if (normals) {
-                glm::dvec3 m = nxf * glm::dvec3(read_float(vn, i, 0), read_float(vn, i, 1), read_float(vn, i, 2));
+                glm::dvec3 m = nxf * glm::dvec3(N[3 * i], N[3 * i + 1], N[3 * i + 2]);
                 double len = glm::length(m);
                 float *nd = out->normals + 3 * ((size_t)v0 + i);
                 if (len > 0 && std::isfinite(len)) { nd[0] = (float)(m.x / len); nd[1] = (float)(m.y / len); nd[2] = (float)(m.z / len); }
@@ -229,7 +311,7 @@ struct Importer {
         for (size_t t = 0; t < nt; t++) {
             for (int k = 0; k < 3; k++) {
                 uint32_t j = tri[3 * t + k];
-                out->indices[3 * (t0 + t) + k] = j < vp.count ? (uint32_t)v0 + j : 0xFFFFFFFFu;
+                out->indices[3 * (t0 + t) + k] = j < np ? (uint32_t)v0 + j : 0xFFFFFFFFu;
             }
             out->tri_material[t0 + t] = (uint32_t)mat;
         }
@@ -272,10 +354,10 @@ struct Importer {
 
     bool run()
     {
-        // required extensions: none is implemented (KHR_draco_mesh_compression,
-        // KHR_mesh_quantization ... are refused by name)
+        // required extensions: KHR_mesh_quantization is implemented; any other
+        // (KHR_draco_mesh_compression ...) is refused by name
         for (const std::string &e : model.extensionsRequired)
-            if (!problem("extensionsRequired", "extension " + e + " is required and not supported by this loader"))
+            if (e != "KHR_mesh_quantization" && !problem("extensionsRequired", "extension " + e + " is required and not supported by this loader"))
                 return false;
         material_of.assign(model.materials.size(), -1);
         std::vector<int> roots;

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "tap.h"
+#include "rayfile.h"
 #include "testutil.h"
 
 static unsigned char bin[4096];
@@ -157,14 +158,14 @@ static void container(const char *json)
         if (rc == 0) scene_data_free(&s);
     }
     /* a required extension this loader does not implement: refused by name; lenient loads */
-    const char *ext = "{\"extensionsRequired\":[\"KHR_mesh_quantization\"],\"extensionsUsed\":[\"KHR_mesh_quantization\"],";
+    const char *ext = "{\"extensionsRequired\":[\"KHR_draco_mesh_compression\"],\"extensionsUsed\":[\"KHR_draco_mesh_compression\"],";
     char *j = malloc(strlen(json) + strlen(ext) + 1);
     sprintf(j, "%s%s", ext, json + 1);
     scene_data s;
     char err[1024];
     const char *path = write_glb("required", j, 0);
     int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
-    ok(rc == -1 && strstr(err, "KHR_mesh_quantization") && strstr(err, "required.glb"),
+    ok(rc == -1 && strstr(err, "KHR_draco_mesh_compression") && strstr(err, "required.glb"),
        "a required extension not implemented is refused by name (%s)", err);
     if (rc == 0) scene_data_free(&s);
     rc = scene_load_gltf(path, &s, SCENE_QUIET | SCENE_LENIENT, err, sizeof err);
@@ -177,7 +178,7 @@ static void container(const char *json)
     snprintf(rays_path, sizeof rays_path, "%s", tu_path("none.rays"));
     rc = tu_run(cmd_err, sizeof cmd_err, "%s trace --scene '%s' --rays '%s' --out '%s'", tu_raysift(), path, rays_path,
                 tu_path("x.hits"));
-    ok(rc == 2 && strstr(cmd_err, "KHR_mesh_quantization") && !tu_exists(tu_path("x.hits")),
+    ok(rc == 2 && strstr(cmd_err, "KHR_draco_mesh_compression") && !tu_exists(tu_path("x.hits")),
        "raysift trace refuses it: exit 2, no output (%s)", cmd_err);
     free(j);
 }
@@ -358,8 +359,200 @@ static void hostile(void)
     ok(rc == 2 && strstr(cmd_err, "cycle"), "raysift info on a node cycle: exit 2");
 }
 
+/* --- sparse accessors, accessors without a bufferView, KHR_mesh_quantization --- */
+
+/* A glb of one mesh (POSITION accessor 0, indices accessor 1 if with_indices) under one node
+   (its TRS given as JSON members, may be ""), with the accessors and bufferViews given. */
+static const char *geometry_glb(const char *name, const char *ext, const char *node, const char *accessors,
+                                const char *views, int with_indices)
+{
+    char *j = malloc(8192);
+    snprintf(j, 8192,
+             "{\"asset\":{\"version\":\"2.0\"},%s\"scene\":0,\"scenes\":[{\"nodes\":[0]}],"
+             "\"nodes\":[{%s%s\"mesh\":0}],\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}%s}]}],"
+             "\"accessors\":[%s],\"bufferViews\":[%s],\"buffers\":[{\"byteLength\":%zu}]}",
+             ext, node, *node ? "," : "", with_indices ? ",\"indices\":1" : "", accessors, views, (binlen + 3) & ~(size_t)3);
+    const char *path = write_glb(name, j, 0);
+    free(j);
+    return path;
+}
+
+/* The scene's positions equal want[0..3n) bit for bit. */
+static int same_positions(const scene_data *s, const float *want, size_t n)
+{
+    return s->vertex_count == n && memcmp(s->positions, want, 3 * n * sizeof(float)) == 0;
+}
+
+/* raysift trace of the same random rays through two scene files gives the same hits. */
+static int same_hits(const char *a, const char *b)
+{
+    char e[1024], ra[512], ha[512], hb[512];
+    snprintf(ra, sizeof ra, "%s", tu_path("geom.rays"));
+    snprintf(ha, sizeof ha, "%s", tu_path("geom_a.hits"));
+    snprintf(hb, sizeof hb, "%s", tu_path("geom_b.hits"));
+    if (tu_run(e, sizeof e, "%s rays --scene '%s' --kind random --count 4000 --seed 9 --out '%s'", tu_raysift(), a, ra)) return 0;
+    if (tu_run(e, sizeof e, "%s trace --scene '%s' --rays '%s' --out '%s' --quiet", tu_raysift(), a, ra, ha)) return 0;
+    if (tu_run(e, sizeof e, "%s trace --scene '%s' --rays '%s' --out '%s' --quiet", tu_raysift(), b, ra, hb)) return 0;
+    size_t na = 0, nb = 0;
+    rs_hit *x = NULL, *y = NULL;
+    int same = hitfile_read(ha, &x, &na, e, sizeof e) == 0 && hitfile_read(hb, &y, &nb, e, sizeof e) == 0 && na == nb &&
+               memcmp(x, y, na * sizeof *x) == 0;
+    size_t hits = 0;
+    for (size_t i = 0; same && i < na; i++) hits += x[i].prim != RS_INVALID;
+    free(x);
+    free(y);
+    return same && hits > 0;
+}
+
+static void quantized(void)
+{
+    /* a 3x3 grid of vertices (8 triangles) in each integer type, normalized or not, under a
+       node that scales and moves it (the dequantisation transform), against the same
+       positions as floats under no transform */
+    struct { int ctype; int norm; const char *name; int csize; } types[8] = {
+        { 5120, 0, "BYTE", 1 }, { 5120, 1, "BYTE normalized", 1 }, { 5121, 0, "UNSIGNED_BYTE", 1 },
+        { 5121, 1, "UNSIGNED_BYTE normalized", 1 }, { 5122, 0, "SHORT", 2 }, { 5122, 1, "SHORT normalized", 2 },
+        { 5123, 0, "UNSIGNED_SHORT", 2 }, { 5123, 1, "UNSIGNED_SHORT normalized", 2 } };
+    const int g[9][3] = { { 0, 0, 3 }, { 60, 0, 3 }, { 120, 0, 3 }, { 0, 60, 5 }, { 60, 60, 7 },
+                          { 120, 60, 5 }, { 0, 120, 3 }, { 60, 120, 5 }, { 120, 127, 3 } };
+    const uint16_t tri[24] = { 0, 1, 4, 0, 4, 3, 1, 2, 5, 1, 5, 4, 3, 4, 7, 3, 7, 6, 4, 5, 8, 4, 8, 7 };
+    const char *ext = "\"extensionsUsed\":[\"KHR_mesh_quantization\"],\"extensionsRequired\":[\"KHR_mesh_quantization\"],";
+    for (int t = 0; t < 8; t++) {
+        binlen = 0;
+        unsigned char q[9 * 8];
+        memset(q, 0, sizeof q);
+        float want[27];
+        for (int v = 0; v < 9; v++)
+            for (int k = 0; k < 3; k++) {
+                int c = g[v][k] * (types[t].ctype == 5120 || types[t].ctype == 5122 ? (v % 2 ? -1 : 1) : 1);
+                double x;
+                if (types[t].csize == 1) { int8_t b8 = (int8_t)c; uint8_t u8 = (uint8_t)c; memcpy(q + 4 * v + k, types[t].ctype == 5120 ? (void *)&b8 : (void *)&u8, 1); }
+                else { int16_t s16 = (int16_t)(c * 200); uint16_t u16 = (uint16_t)(c * 200); memcpy(q + 8 * v + 2 * k, types[t].ctype == 5122 ? (void *)&s16 : (void *)&u16, 2); c *= 200; }
+                double div = types[t].ctype == 5120 ? 127.0 : types[t].ctype == 5121 ? 255.0 : types[t].ctype == 5122 ? 32767.0 : 65535.0;
+                x = types[t].norm ? fmax(c / div, -1.0) : (double)c;
+                const double sc[3] = { 0.5, 0.25, 2.0 }, tr[3] = { 1.0, -2.0, 0.125 };
+                want[3 * v + k] = (float)(sc[k] * x + tr[k]);
+            }
+        size_t stride = types[t].csize == 1 ? 4 : 8; /* elements 4-byte aligned, as the spec asks */
+        size_t qo = put_raw(q, 9 * stride), io = put_raw(tri, sizeof tri);
+        char acc[512], views[256];
+        snprintf(acc, sizeof acc,
+                 "{\"bufferView\":0,\"componentType\":%d,\"normalized\":%s,\"count\":9,\"type\":\"VEC3\"},"
+                 "{\"bufferView\":1,\"componentType\":5123,\"count\":24,\"type\":\"SCALAR\"}",
+                 types[t].ctype, types[t].norm ? "true" : "false");
+        snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu,\"byteStride\":%zu},"
+                 "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48}", qo, 9 * stride, stride, io);
+        char qname[64];
+        snprintf(qname, sizeof qname, "quant%d", t);
+        char qpath[512];
+        snprintf(qpath, sizeof qpath, "%s",
+                 geometry_glb(qname, ext, "\"translation\":[1,-2,0.125],\"scale\":[0.5,0.25,2]", acc, views, 1));
+        scene_data s;
+        char err[1024];
+        int rc = scene_load_gltf(qpath, &s, 0, err, sizeof err);
+        ok(rc == 0 && s.triangle_count == 8 && same_positions(&s, want, 9),
+           "KHR_mesh_quantization %s POSITION: 8 triangles, positions dequantised then transformed (%s)", types[t].name,
+           rc ? err : "ok");
+        if (rc == 0) scene_data_free(&s);
+        /* the float equivalent */
+        binlen = 0;
+        size_t fo = put_f(want, 27), fio = put_raw(tri, sizeof tri);
+        char facc[512], fviews[256];
+        snprintf(facc, sizeof facc, "{\"bufferView\":0,\"componentType\":5126,\"count\":9,\"type\":\"VEC3\"},"
+                 "{\"bufferView\":1,\"componentType\":5123,\"count\":24,\"type\":\"SCALAR\"}");
+        snprintf(fviews, sizeof fviews, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":108},"
+                 "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48}", fo, fio);
+        char fname[64], fpath[512];
+        snprintf(fname, sizeof fname, "quantf%d", t);
+        snprintf(fpath, sizeof fpath, "%s", geometry_glb(fname, "", "", facc, fviews, 1));
+        ok(same_hits(qpath, fpath), "KHR_mesh_quantization %s: the same hits as its float equivalent", types[t].name);
+        if (t == 4) { /* without the extension: refused, naming it */
+            binlen = 0;
+            put_raw(q, 9 * stride);
+            put_raw(tri, sizeof tri);
+            const char *np = geometry_glb("quant_noext", "", "", acc, views, 1);
+            rc = scene_load_gltf(np, &s, 0, err, sizeof err);
+            ok(rc == -1 && strstr(err, "KHR_mesh_quantization") && strstr(err, "POSITION"),
+               "an integer POSITION without KHR_mesh_quantization: refused, naming it (%s)", err);
+            if (rc == 0) scene_data_free(&s);
+        }
+    }
+}
+
+static void sparse(void)
+{
+    const float base[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+    const float repl[6] = { 5, 5, 5, 7, 0, 1 };
+    const uint16_t at[2] = { 0, 2 };
+    scene_data s;
+    char err[1024];
+    /* sparse POSITION over a bufferView: vertices 0 and 2 replaced */
+    binlen = 0;
+    size_t bo = put_f(base, 9), ao = put_raw(at, 4), ro = put_f(repl, 6);
+    char acc[512], views[512];
+    snprintf(acc, sizeof acc, "{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\","
+             "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":1,\"componentType\":5123},\"values\":{\"bufferView\":2}}}");
+    snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", bo, ao, ro);
+    const char *p = geometry_glb("sparse_pos", "", "", acc, views, 0);
+    const float want[9] = { 5, 5, 5, 1, 0, 0, 7, 0, 1 };
+    int rc = scene_load_gltf(p, &s, 0, err, sizeof err);
+    ok(rc == 0 && s.triangle_count == 1 && same_positions(&s, want, 3), "sparse POSITION: the values substituted (%s)",
+       rc ? err : "ok");
+    if (rc == 0) scene_data_free(&s);
+    /* no bufferView: zeros, then the sparse values (vertices 1 and 2) */
+    const uint8_t at8[2] = { 1, 2 };
+    const float r2[6] = { 1, 0, 0, 0, 1, 0 };
+    binlen = 0;
+    ao = put_raw(at8, 2);
+    ro = put_f(r2, 6);
+    snprintf(acc, sizeof acc, "{\"componentType\":5126,\"count\":3,\"type\":\"VEC3\","
+             "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":0,\"componentType\":5121},\"values\":{\"bufferView\":1}}}");
+    snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":2},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", ao, ro);
+    p = geometry_glb("sparse_zero", "", "", acc, views, 0);
+    rc = scene_load_gltf(p, &s, 0, err, sizeof err);
+    ok(rc == 0 && s.triangle_count == 1 && same_positions(&s, base, 3),
+       "POSITION without a bufferView: zeros, then the sparse values (%s)", rc ? err : "ok");
+    if (rc == 0) scene_data_free(&s);
+    /* sparse indices: a quad's second triangle rewired by a sparse substitution */
+    const float quad[12] = { 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0 };
+    const uint16_t idx[6] = { 0, 1, 2, 0, 0, 0 }, iat[2] = { 4, 5 }, ival[2] = { 2, 3 };
+    binlen = 0;
+    size_t qo = put_f(quad, 12), io = put_raw(idx, 12), iao = put_raw(iat, 4), ivo = put_raw(ival, 4);
+    snprintf(acc, sizeof acc, "{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},"
+             "{\"bufferView\":1,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\","
+             "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":2,\"componentType\":5123},\"values\":{\"bufferView\":3}}}");
+    snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":12},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4}", qo, io, iao, ivo);
+    p = geometry_glb("sparse_idx", "", "", acc, views, 1);
+    rc = scene_load_gltf(p, &s, 0, err, sizeof err);
+    ok(rc == 0 && s.triangle_count == 2 && s.indices[3] == 0 && s.indices[4] == 2 && s.indices[5] == 3,
+       "sparse indices: the second triangle is (0, 2, 3) (%s)", rc ? err : "ok");
+    if (rc == 0) scene_data_free(&s);
+    /* broken sparse data: refused in one line */
+    const uint16_t bad_at[2][2] = { { 2, 1 }, { 0, 3 } };
+    const char *what[2] = { "not increasing", "not below the count" };
+    for (int b = 0; b < 2; b++) {
+        binlen = 0;
+        bo = put_f(base, 9);
+        ao = put_raw(bad_at[b], 4);
+        ro = put_f(repl, 6);
+        snprintf(acc, sizeof acc, "{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\","
+                 "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":1,\"componentType\":5123},\"values\":{\"bufferView\":2}}}");
+        snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},"
+                 "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", bo, ao, ro);
+        p = geometry_glb("sparse_bad", "", "", acc, views, 0);
+        rc = scene_load_gltf(p, &s, 0, err, sizeof err);
+        ok(rc == -1 && strstr(err, what[b]) && strstr(err, "accessor 0") && !strchr(err, '\n'),
+           "sparse indices %s: refused in one line (%s)", what[b], err);
+        if (rc == 0) scene_data_free(&s);
+    }
+}
+
 int main(void)
 {
+    quantized();
+    sparse();
     hierarchy();
     modes();
     bad_geometry();
