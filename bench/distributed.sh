@@ -3,9 +3,11 @@
 # oversubscribed where ranks x threads > cores), its outputs checked byte for byte against
 # raysift's, and the model of docs/distributed.md evaluated with the per-tile time and
 # the scene build measured here. Writes OUT/distributed.csv and OUT/distributed.md.
-# usage: bench/distributed.sh BUILD OUT SCENE RES SPP RUNS
+# usage: bench/distributed.sh BUILD OUT SCENE RES SPP RUNS [CONFIGS]
+#   CONFIGS: "kind ranks threads" triples, kind raysift or mpi (default: five of them)
 set -eu
 BUILD=$1; OUT=$2; SCENE=$3; RES=$4; SPP=$5; RUNS=$6
+CONFIGS=${7:-"raysift 1 2,mpi 1 2,mpi 2 1,mpi 2 2,mpi 3 1"}
 RS="$BUILD/raysift"; RM="$BUILD/raysift-mpi"
 CORES=$(nproc 2>/dev/null || echo 2)
 ROOT=""; [ "$(id -u)" -eq 0 ] && ROOT="--allow-run-as-root"
@@ -28,7 +30,9 @@ spread() { sort -g | awk 'NR == 1 { lo = $1 } { hi = $1 } END { printf "%.2f..%.
 "$RS" trace --scene "$SCENE" --rays "$W/d.rays" --out "$W/ref2.hits" --threads 2 --quiet
 NRAYS=$(od -An -t u8 -j 8 -N 8 "$W/d.rays" | tr -d ' ')
 echo "job,ranks,threads,oversubscribed,wall_s_median,wall_s_range,work_s_median,mrays_per_s,same_bytes" > "$CSV"
-for cfg in "raysift 1 2" "mpi 1 2" "mpi 2 1" "mpi 2 2" "mpi 3 1"; do
+IFS_SAVE=$IFS; IFS=,; set -- $CONFIGS; IFS=$IFS_SAVE
+for cfg in "$@"; do
+  # shellcheck disable=SC2086
   set -- $cfg; kind=$1; np=$2; th=$3
   over=$([ $((np * th)) -gt "$CORES" ] && echo yes || echo no)
   for job in render trace; do

@@ -15,7 +15,7 @@ if [ "$MODE" = quick ]; then
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
   PY_RES=64; PY_SCENES="cornellbox-glossy"
-  MPI_SCENE=cornellbox-glossy; MPI_RES=128; MPI_SPP=4; SH_RES=128
+  MPI_SCENE=cornellbox-glossy; MPI_RES=128; MPI_SPP=4; SH_RES=128; MPI_RUNS=1; MPI_CONFIGS="raysift 1 2,mpi 2 1,mpi 3 1"
 else
   EFF_RES=1024; EFF_SPP=16; EFF_STRIDE=2; TP_RES=1024; RUNS=5; ERR_RAYS=200000; ERR_K=128; ERR_RES=512
   SCENES="cornellbox-glossy conference sibenik dragon proc:forest:174000"; FOREST=proc:forest:174000
@@ -23,7 +23,8 @@ else
   # both libraries' scenes and Embree's build) the largest fits 24 GiB with room to spare
   SCALE_N="10000 100000 1000000 4000000 16000000"; SCALE_RAYS=1000000; LEN_SCENE=conference; PIC_RES=512; PIC_SPP=16
   PY_RES=1024; PY_SCENES="cornellbox-glossy conference sibenik dragon"
-  MPI_SCENE=conference; MPI_RES=512; MPI_SPP=16; SH_RES=512
+  MPI_SCENE=conference; MPI_RES=512; MPI_SPP=16; SH_RES=512; MPI_RUNS=$RUNS
+  MPI_CONFIGS="raysift 1 2,mpi 1 2,mpi 2 1,mpi 2 2,mpi 3 1"
 fi
 T0=$(date +%s)
 stamp() { echo "raysift bench: $1 ($(( $(date +%s) - T0 )) s)"; }
@@ -70,7 +71,7 @@ sh tools/pyenv.sh "$BUILD/venv"
 "$BUILD/venv/bin/python" bench/python.py "$OUT/python.csv" "$OUT/python.md" "$BUILD/raysift" "$PY_RES" "$RUNS" $PY_SCENES
 
 stamp "8/8 distributed: raysift-mpi, ranks x threads on this machine, ${MPI_RES}x${MPI_RES} at $MPI_SPP spp"
-sh bench/distributed.sh "$BUILD" "$OUT" "$MPI_SCENE" "$MPI_RES" "$MPI_SPP" "$RUNS"
+sh bench/distributed.sh "$BUILD" "$OUT" "$MPI_SCENE" "$MPI_RES" "$MPI_SPP" "$MPI_RUNS" "$MPI_CONFIGS"
 
 # diffuse closest hit: per scene the best raysift backend and the best Embree call at 2
 # threads (rbest, ebest), and every backend's Mrays/s at each thread count (v)

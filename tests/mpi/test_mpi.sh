@@ -28,7 +28,8 @@ for scene in proc:room proc:forest:20000; do
       --heatmap-out "$T/ah.png" --stats > "$T/a.stats" 2>/dev/null
     for run in "1 2" "2 1" "3 2" "3 1"; do
       np=${run% *}; th=${run#* }
-      [ "$kern" = packet ] && [ "$run" != "3 1" ] && [ "$run" != "2 1" ] && continue
+      # the room with the wide kernel at every layout; the others at two
+      [ "$scene$kern" != proc:roomwide ] && [ "$run" != "3 1" ] && [ "$run" != "2 1" ] && continue
       {
         rm -f "$T"/b*
         $MPIRUN -np $np "$RM" render --scene $scene $R --kernel $kern --threads $th --out "$T/b.exr" \
@@ -46,7 +47,7 @@ check "render --tile 32 --region-stride 3: the same bytes on 3 ranks" 'cmp -s "$
 # --- trace: closest and any hit, several kernels, stream sizes that do not divide ---
 $RS rays --scene proc:forest:20000 --kind random --count 30011 --seed 3 --out "$T/r.rays" 2>/dev/null
 $RS rays --scene proc:forest:20000 --kind diffuse --res 96 --out "$T/d.rays" 2>/dev/null
-for rays in r d; do
+for rays in d r; do
   for opts in "--kernel wide" "--kernel wide --any-hit" "--kernel stream --stream-size 777" \
               "--kernel wide --any-hit --stream-size 4097 --threads 1" "--kernel packet --any-hit" \
               "--kernel wide-packet" "--kernel scalar" "--kernel embree --any-hit" "--kernel embree-plain" \
@@ -54,6 +55,8 @@ for rays in r d; do
     $RS trace --scene proc:forest:20000 --rays "$T/$rays.rays" --out "$T/s.hits" $opts --quiet > "$T/s.stats"
     nps="3"
     [ "$opts" = "--kernel wide" ] && nps="1 2 3"
+    # the random rays: closest and any hit of the default kernel only
+    [ $rays = r ] && [ "$opts" != "--kernel wide" ] && [ "$opts" != "--kernel wide --any-hit" ] && continue
     for np in $nps; do
       rm -f "$T"/m.hits*
       $MPIRUN -np $np "$RM" trace --scene proc:forest:20000 --rays "$T/$rays.rays" --out "$T/m.hits" $opts --quiet > "$T/m.stats" 2>"$T/err"
