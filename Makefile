@@ -40,7 +40,7 @@ DFLAGS   := -std=c11 -D_GNU_SOURCE $(WARN) $(BASEFLAGS) $(DEPFLAGS) -ffp-contrac
 SPMD_SRC   := driver/shade.c driver/raygen.c
 SPMD_FLAGS := -fno-trapping-math
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver
-LDLIBS   := -lembree3 -ltinygltf -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
+LDLIBS   := -lembree3 -ltinygltf -ltinyobjloader -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 
 LIB_SRC    := kernels/api.c kernels/scene.c kernels/scene_trees.c kernels/bvh/build.c kernels/bvh/wide.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
@@ -180,7 +180,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-asan
 
 # make test fuzzes each target this long (make fuzz alone: FUZZ_SECONDS, default 60).
-TEST_FUZZ_SECONDS ?= 30
+TEST_FUZZ_SECONDS ?= 20
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
 # AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).

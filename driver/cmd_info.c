@@ -8,7 +8,7 @@ static void usage(void)
 {
     printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W] [--lenient]\n"
            "\n"
-           "Loads SCENE (a .glb/.gltf file, a manifest name, or proc:SPEC), builds its BVH and\n"
+           "Loads SCENE (a .glb/.gltf/.obj file, a manifest name, or proc:SPEC), builds its BVH and\n"
            "prints triangle counts (kept, dropped, degenerate), the bounding box, memory of the\n"
            "scene and the BVH (bytes per triangle), BVH statistics and the build time; then\n"
            "builds what kernel K at width W needs on its first call (the wide tree, for the\n"

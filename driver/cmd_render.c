@@ -24,7 +24,7 @@ static void usage(void)
            "diffuse bounce per primary hit, a sky and a simple sky-light term (docs/design.md).\n"
            "A tile of TxT pixels x spp samples is one ray stream.\n"
            "\n"
-           "  --scene S          a .glb/.gltf file, a manifest name, or proc:SPEC\n"
+           "  --scene S          a .glb/.gltf/.obj file, a manifest name, or proc:SPEC\n"
            "  --res W[xH]        resolution, 1..16384 (default 1024; H defaults to W)\n"
            "  --spp N            samples per pixel, 1..4096 (default 16)\n"
            "  --tile T           tile size: 32 | 64 (default 64)\n"

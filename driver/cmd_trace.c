@@ -25,7 +25,7 @@ static void usage(void)
            "Traces every ray of the RSRAYS01 file IN against scene S and writes one RSHITS01\n"
            "record per ray to OUT (written atomically: on failure no OUT is left).\n"
            "\n"
-           "  --scene S          a .glb/.gltf file, a manifest name (raysift scenes), or proc:SPEC\n"
+           "  --scene S          a .glb/.gltf/.obj file, a manifest name (raysift scenes), or proc:SPEC\n"
            "  --rays IN          input rays (RSRAYS01)\n"
            "  --out OUT          output hits (RSHITS01)\n"
            "  --kernel K         wide (default: stream filtering over a W-ary tree) | stream\n"

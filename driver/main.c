@@ -20,7 +20,7 @@ static void usage(void)
            "  compare  how two hits files differ\n"
            "  version  print the version and the Embree version\n"
            "\n"
-           "Scenes: a .glb/.gltf path, a manifest name (scenes/NAME.scene, assets under\n"
+           "Scenes: a .glb/.gltf/.obj path, a manifest name (scenes/NAME.scene, assets under\n"
            "$RAYSIFT_SCENES or ../shared/scenes), or proc:room, proc:forest:N, proc:soup:N, proc:sphere:K.\n",
            RAYSIFT_VERSION);
 }

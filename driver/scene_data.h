@@ -63,11 +63,19 @@ int scene_load_gltf(const char *path, scene_data *out, unsigned flags, char *err
 int scene_load_gltf_memory(const unsigned char *data, size_t size, scene_data *out, unsigned flags, char *err,
                            size_t errlen);
 
+/* Loads a Wavefront OBJ file through tinyobjloader (driver/scene_obj.cpp): polygons
+   triangulated, usemtl as materials (MTL Kd as the colour, libraries read beside the file);
+   strict unless SCENE_LENIENT, with the glTF loader's rules. Same return contract. */
+int scene_load_obj(const char *path, scene_data *out, unsigned flags, char *err, size_t errlen);
+
+/* The same from text in memory (no material libraries are read). */
+int scene_load_obj_memory(const char *data, size_t size, scene_data *out, unsigned flags, char *err, size_t errlen);
+
 /* Builds a procedural scene from a spec such as "room", "forest:200000", "soup:1000:7"
    (driver/scene_proc.c). Returns 0, or -1 with a reason in err. */
 int scene_make_procedural(const char *spec, scene_data *out, char *err, size_t errlen);
 
-/* Resolves a scene argument (driver/scene_load.c): a .glb/.gltf path, a manifest name from
+/* Resolves a scene argument (driver/scene_load.c): a .glb/.gltf/.obj path, a manifest name from
    scenes/ (assets under $RAYSIFT_SCENES, else ../shared/scenes), or "proc:SPEC". */
 int scene_load(const char *arg, scene_data *out, unsigned flags, char *err, size_t errlen);
 

@@ -72,7 +72,7 @@ int manifest_read(const char *name, manifest *m, char *err, size_t errlen)
     memset(m, 0, sizeof *m);
     for (const char *p = name; *p; p++)
         if (!((*p >= 'a' && *p <= 'z') || (*p >= '0' && *p <= '9') || *p == '-' || *p == '_')) {
-            snprintf(err, errlen, "%s: not a scene file (no .glb/.gltf ending), manifest name or proc: scene", name);
+            snprintf(err, errlen, "%s: not a scene file (no .glb/.gltf/.obj ending), manifest name or proc: scene", name);
             return -1;
         }
     char dir[PATH_MAX], path[PATH_MAX + 300];
@@ -128,9 +128,10 @@ int scene_load(const char *arg, scene_data *out, unsigned flags, char *err, size
     memset(out, 0, sizeof *out);
     if (!arg || !*arg) { snprintf(err, errlen, "empty scene argument"); return -1; }
     if (strncmp(arg, "proc:", 5) == 0) return scene_make_procedural(arg + 5, out, err, errlen);
-    if (has_suffix(arg, ".glb") || has_suffix(arg, ".gltf") || strchr(arg, '/')) {
+    if (has_suffix(arg, ".glb") || has_suffix(arg, ".gltf") || has_suffix(arg, ".obj") || strchr(arg, '/')) {
         if (!is_file(arg)) { snprintf(err, errlen, "%s: no such scene file", arg); return -1; }
-        return scene_load_gltf(arg, out, flags, err, errlen);
+        return has_suffix(arg, ".obj") ? scene_load_obj(arg, out, flags, err, errlen)
+                                       : scene_load_gltf(arg, out, flags, err, errlen);
     }
     manifest m;
     if (manifest_read(arg, &m, err, errlen) != 0) return -1;
@@ -141,7 +142,9 @@ int scene_load(const char *arg, scene_data *out, unsigned flags, char *err, size
         snprintf(err, errlen, "%s: asset %s not found (set RAYSIFT_SCENES to the scene directory)", arg, path);
         return -1;
     }
-    if (scene_load_gltf(path, out, flags, err, errlen) != 0) return -1;
+    if ((has_suffix(path, ".obj") ? scene_load_obj(path, out, flags, err, errlen)
+                                  : scene_load_gltf(path, out, flags, err, errlen)) != 0)
+        return -1;
     if (m.has_camera) { out->has_camera = 1; out->cam = m.cam; }
     return 0;
 }

@@ -1,4 +1,4 @@
-# libFuzzer targets (clang, Debian's clang-14 and libclang-rt-14-dev): the glTF loader, the
+# libFuzzer targets (clang, Debian's clang-14 and libclang-rt-14-dev): the glTF and OBJ loaders, the
 # ray/hit file readers, and every kernel fed arbitrary ray bits. Built without OpenMP (its
 # pragmas then run sequentially) and with ASan + UBSan. `make fuzz` runs each target for
 # FUZZ_SECONDS, starting from seeds made at run time, and first replays every input kept
@@ -14,16 +14,16 @@ FUZZ_SAN     := -fsanitize=address,undefined -fno-sanitize-recover=undefined
 FUZZ_VARS    := BUILD=$(FUZZ_DIR) CC=$(FUZZ_CC) CXX=$(FUZZ_CXX) OPT=-O1 OPENMP= \
                 WARN="-Wall -Wextra -Wno-unknown-pragmas -Wno-unknown-warning-option" \
                 SAN="$(FUZZ_SAN) -fsanitize=fuzzer-no-link"
-FUZZ_TARGETS := fuzz_gltf fuzz_rayfile fuzz_kernels
+FUZZ_TARGETS := fuzz_gltf fuzz_obj fuzz_rayfile fuzz_kernels
 FUZZ_DOBJ    := $(patsubst driver/%.c,$(FUZZ_DIR)/drv/%.o,driver/scene_data.c driver/scene_proc.c driver/rayfile.c) \
-                $(FUZZ_DIR)/drv/scene_gltf.o
+                $(FUZZ_DIR)/drv/scene_gltf.o $(FUZZ_DIR)/drv/scene_obj.o
 
 .PHONY: fuzz-objects
 fuzz-objects:
 	@$(MAKE) --no-print-directory -j$(JOBS) $(FUZZ_VARS) $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ)
 $(FUZZ_DIR)/%: tests/fuzz/%.c fuzz-objects
 	$(FUZZ_CXX) $(DEPFLAGS) -g -O1 -march=$(ARCH) -Wall -Wextra $(FUZZ_SAN) -fsanitize=fuzzer -x c -std=c11 \
-	  -D_GNU_SOURCE -Iinclude -Idriver $< -x none $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ) -ltinygltf -lm -lpthread -o $@
+	  -D_GNU_SOURCE -Iinclude -Idriver $< -x none $(FUZZ_DIR)/libraysift.a $(FUZZ_DOBJ) -ltinygltf -ltinyobjloader -lm -lpthread -o $@
 
 .PHONY: fuzz fuzz-deps
 fuzz-deps:

@@ -7,7 +7,8 @@ set -eu
 DIR=$1; SECS=$2; RS=$3; shift 3
 seeds=$(mktemp -d /tmp/raysift-fuzz-seeds.XXXXXX)
 trap 'rm -rf "$seeds"' EXIT
-mkdir -p "$seeds/fuzz_gltf" "$seeds/fuzz_rayfile" "$seeds/fuzz_kernels"
+mkdir -p "$seeds/fuzz_gltf" "$seeds/fuzz_obj" "$seeds/fuzz_rayfile" "$seeds/fuzz_kernels"
+printf 'o quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nusemtl a\nf 1/1/1 2/1/1 3/1/1 4/1/1\nf -4 -3 -2\nl 1 2\n' > "$seeds/fuzz_obj/quad.obj"
 # seeds: the small real scene if present (copied to the temporary corpus only), tiny rays files
 for f in ../shared/scenes/cornellbox-glossy/cornellbox-glossy.glb "${RAYSIFT_SCENES:-/nonexistent}/cornellbox-glossy/cornellbox-glossy.glb"; do
   [ -f "$f" ] && cp "$f" "$seeds/fuzz_gltf/cornell.glb" && break
