@@ -12,6 +12,7 @@
 // and warned about once per kind of problem, with its count. Points and lines are valid
 // glTF that a triangle tracer ignores: skipped and counted in either mode.
 #include <tiny_gltf.h>
+#include <nlohmann/json.hpp>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -465,6 +466,45 @@ static int load_with(const char *name, scene_data *out, unsigned flags, char *er
     return -1;
 }
 
+// A .gltf (JSON) may hold a buffer without a uri that no bufferView uses (a fallback
+// buffer of an extension, say: the spec lets a buffer without uri be the GLB's BIN chunk
+// only, so tinygltf refuses the whole file). An object the scene does not reach must not
+// fail a load: such buffers are taken out of the JSON (and the bufferViews' buffer
+// indices after them renumbered) before tinygltf parses it. A used buffer without a uri is
+// left for tinygltf to refuse. Returns the text unchanged when there is nothing to do or
+// the JSON does not parse (tinygltf then says why).
+static std::string without_unused_uriless_buffers(const std::string &text)
+{
+    nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_discarded() || !j.is_object() || !j.contains("buffers") || !j["buffers"].is_array()) return text;
+    nlohmann::json &buffers = j["buffers"];
+    std::vector<char> used(buffers.size(), 0);
+    if (j.contains("bufferViews") && j["bufferViews"].is_array())
+        for (const nlohmann::json &bv : j["bufferViews"])
+            if (bv.is_object() && bv.contains("buffer") && bv["buffer"].is_number_integer()) {
+                long b = bv["buffer"].get<long>();
+                if (b >= 0 && (size_t)b < used.size()) used[(size_t)b] = 1;
+            }
+    std::vector<long> renumber(buffers.size(), -1);
+    nlohmann::json kept = nlohmann::json::array();
+    bool dropped = false;
+    for (size_t b = 0; b < buffers.size(); b++) {
+        const nlohmann::json &buf = buffers[b];
+        if (!used[b] && buf.is_object() && !buf.contains("uri")) { dropped = true; continue; }
+        renumber[b] = (long)kept.size();
+        kept.push_back(buf);
+    }
+    if (!dropped) return text;
+    buffers = kept;
+    if (j.contains("bufferViews") && j["bufferViews"].is_array())
+        for (nlohmann::json &bv : j["bufferViews"])
+            if (bv.is_object() && bv.contains("buffer") && bv["buffer"].is_number_integer()) {
+                long b = bv["buffer"].get<long>();
+                if (b >= 0 && (size_t)b < renumber.size()) bv["buffer"] = renumber[(size_t)b];
+            }
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); // strings are not read: any bytes
+}
+
 extern "C" int scene_load_gltf(const char *path, scene_data *out, unsigned flags, char *err, size_t errlen)
 {
     std::memset(out, 0, sizeof *out);
@@ -510,7 +550,7 @@ extern "C" int scene_load_gltf(const char *path, scene_data *out, unsigned flags
     dir = slash == std::string::npos ? "." : dir.substr(0, slash);
     return load_with(path, out, flags, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
         if (binary) return l.LoadBinaryFromMemory(&m, &e, &w, bytes.data(), (unsigned int)bytes.size(), dir);
-        std::string text(reinterpret_cast<const char *>(bytes.data()), bytes.size());
+        std::string text = without_unused_uriless_buffers(std::string(reinterpret_cast<const char *>(bytes.data()), bytes.size()));
         return l.LoadASCIIFromString(&m, &e, &w, text.c_str(), (unsigned int)text.size(), dir);
     });
 }
@@ -533,7 +573,7 @@ extern "C" int scene_load_gltf_memory(const unsigned char *data, size_t size, sc
     }
     return load_with("(memory)", out, flags, err, errlen, [&](tinygltf::TinyGLTF &l, tinygltf::Model &m, std::string &e, std::string &w) {
         if (binary) return l.LoadBinaryFromMemory(&m, &e, &w, data, (unsigned int)size, "");
-        std::string text(reinterpret_cast<const char *>(data), size);
+        std::string text = without_unused_uriless_buffers(std::string(reinterpret_cast<const char *>(data), size));
         return l.LoadASCIIFromString(&m, &e, &w, text.c_str(), (unsigned int)text.size(), "");
     });
 }

@@ -549,8 +549,38 @@ static void sparse(void)
     }
 }
 
+/* a .gltf whose unused buffer has no uri (an extension's fallback, say): loads; a used one
+   without a uri: refused in one line */
+static void uriless_buffer(void)
+{
+    const float tri[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+    binlen = 0;
+    put_f(tri, 9);
+    /* buffer 0 has no uri; the bufferView uses buffer 1 (the .bin) or buffer 0 */
+    const char *head =
+        "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],";
+    const char *tail = "\"buffers\":[{\"byteLength\":4096},{\"byteLength\":36,\"uri\":\"%BIN%\"}]}";
+    for (int used = 0; used <= 1; used++) {
+        char j[2048];
+        snprintf(j, sizeof j, "%s\"bufferViews\":[{\"buffer\":%d,\"byteLength\":36}],%s", head, used ? 0 : 1, tail);
+        const char *path = write_gltf(used ? "uriless_used" : "uriless_unused", j);
+        scene_data s;
+        char err[1024];
+        int rc = scene_load_gltf(path, &s, 0, err, sizeof err);
+        if (!used)
+            ok(rc == 0 && s.triangle_count == 1, "a .gltf whose unused buffer has no uri loads (%s)", rc ? err : "ok");
+        else
+            ok(rc == -1 && strstr(err, "uriless_used.gltf") && !strchr(err, '\n'),
+               "a .gltf whose used buffer has no uri: refused in one line (%s)", err);
+        if (rc == 0) scene_data_free(&s);
+    }
+}
+
 int main(void)
 {
+    uriless_buffer();
     quantized();
     sparse();
     hierarchy();

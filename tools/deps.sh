@@ -1,10 +1,10 @@
 #!/bin/sh
 # Installs the Debian packages raysift needs, only those missing; silent when none are.
-# Build: gcc, Embree, OpenImageIO, GLM, tinygltf (its json/stb headers come with it), tinyobjloader;
+# Build: gcc, Embree, OpenImageIO, GLM, tinygltf, nlohmann-json (a .gltf pre-pass), tinyobjloader;
 # tests: perl's prove; bench: gnuplot (plots; make test runs the quick bench too); Open MPI.
 # Usage: tools/deps.sh (the argument, if any, is ignored: one list serves every target).
 set -eu
-pkgs="gcc g++ make libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev libtinyobjloader-dev pkg-config perl gnuplot-nox"
+pkgs="gcc g++ make libembree-dev libopenimageio-dev libglm-dev libtinygltf-dev libtinyobjloader-dev nlohmann-json3-dev pkg-config perl gnuplot-nox"
 # the Python package's tests and bench: a venv (packages from PyPI, tools/pyenv.sh)
 pkgs="$pkgs python3 python3-venv"
 # raysift-mpi (make test-mpi, the bench's distributed section): Open MPI
