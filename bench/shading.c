@@ -68,14 +68,7 @@ int main(int argc, char **argv)
         rs_mesh m = scene_data_mesh(&sd);
         rs_scene *s = NULL;
         if (rs_scene_create(&m, NULL, &s) != RS_OK) { scene_data_free(&sd); continue; }
-        rs_scene_info info;
-        rs_scene_get_info(s, &info);
-        float diag = 0;
-        for (int k = 0; k < 3; k++) {
-            float d = info.bounds_max[k] - info.bounds_min[k];
-            if (d > 0) diag += d * d;
-        }
-        shade_ctx c = { &sd, 8, 1, 0.1f * sqrtf(diag > 0 ? diag : 1.0f), NULL };
+        shade_ctx c = shade_context(&sd, s, 8, 1); /* the renderer's, at W = 8 */
         const int T = 64, ntx = (res + T - 1) / T;
         size_t ntiles = (size_t)ntx * (size_t)ntx, n = (size_t)T * T * (size_t)spp, samples = 0, hits = 0;
         tile *tl = calloc(ntiles, sizeof *tl);

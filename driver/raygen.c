@@ -48,15 +48,21 @@ static void cross3(const float a[3], const float b[3], float c[3])
     c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int jitter,
-                       uint64_t seed, float o[3], float d[3])
+/* The camera's unit forward and right directions and its up (right x forward). */
+static void camera_basis(const camera *c, float fwd[3], float right[3], float up[3])
 {
-    float fwd[3] = { c->at[0] - c->eye[0], c->at[1] - c->eye[1], c->at[2] - c->eye[2] };
+    for (int k = 0; k < 3; k++) fwd[k] = c->at[k] - c->eye[k];
     normalize3(fwd);
-    float right[3], up[3];
     cross3(fwd, c->up, right);
     normalize3(right);
     cross3(right, fwd, up);
+}
+
+void raygen_camera_ray(const camera *c, int w, int h, int x, int y, int s, int jitter,
+                       uint64_t seed, float o[3], float d[3])
+{
+    float fwd[3], right[3], up[3];
+    camera_basis(c, fwd, right, up);
     float th = tanf(0.5f * c->fovy_deg * 3.14159265f / 180.0f), aspect = (float)w / (float)h;
     float j[2] = { 0.5f, 0.5f };
     if (jitter) hash_uniform2(seed, (uint64_t)y * (uint64_t)w + (uint64_t)x, (uint64_t)s, 0, j);
@@ -89,12 +95,8 @@ static inline void camera_dir(float px, float py, float fx, float fy, float fz, 
 void raygen_camera_rays(const camera *c, int w, int h, const uint32_t *pix, size_t npix, int s, int jitter,
                         uint64_t seed, ray_buffer *rb, size_t first)
 {
-    float fwd[3] = { c->at[0] - c->eye[0], c->at[1] - c->eye[1], c->at[2] - c->eye[2] };
-    normalize3(fwd);
-    float right[3], up[3];
-    cross3(fwd, c->up, right);
-    normalize3(right);
-    cross3(right, fwd, up);
+    float fwd[3], right[3], up[3];
+    camera_basis(c, fwd, right, up);
     const float th = tanf(0.5f * c->fovy_deg * 3.14159265f / 180.0f), aspect = (float)w / (float)h;
     const float fw = (float)w, fh = (float)h;
     _Alignas(64) float sx[CAM_BLOCK], sy[CAM_BLOCK];

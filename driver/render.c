@@ -214,14 +214,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
         snprintf(err, errlen, "out of memory for a %dx%d image", c->w, c->h);
         return -1;
     }
-    rs_scene_info info;
-    rs_scene_get_info(s, &info);
-    float diag = 0;
-    for (int k = 0; k < 3; k++) {
-        float d = info.bounds_max[k] - info.bounds_min[k];
-        if (d > 0) diag += d * d;
-    }
-    shade_ctx sc = { sd, c->width, c->seed, 0.1f * sqrtf(diag > 0 ? diag : 1.0f), NULL };
+    shade_ctx sc = shade_context(sd, s, c->width, c->seed);
     const long total = render_tile_count(c);
     long selected = 0;
     for (long t = 0; t < total; t++) selected += render_tile_selected(c, t);

@@ -19,6 +19,7 @@
  * vector loop runs whole vectors only; the counters count the block's lanes as issued and
  * its hits as active (tools/simd_check.sh checks the loops are vectorised). */
 #include "shade.h"
+#include "shade_groups.h"
 #include "sampling.h"
 
 #include <math.h>
@@ -26,11 +27,6 @@
 
 enum { SHADE_BLOCK = 256, SHADE_LANES = 16 };
 #define SHADE_ALIGN _Alignas(64)
-
-static const float *tri_vertex(const scene_data *sd, uint32_t prim, int k)
-{
-    return sd->positions + 3 * (size_t)sd->indices[3 * (size_t)prim + k];
-}
 
 /* Unit geometric normal of the triangle (a, b, c), flipped to face against d; the twin's
    facing_normal on values. */
@@ -80,26 +76,6 @@ static inline void sky_v(float dx, float dy, float dz, float *r, float *g, float
     *r = 1.0f - 0.4f * a;
     *g = 1.0f - 0.25f * a;
     *b = 1.0f;
-}
-
-/* Counting sort of the hits by material (stable); the twin's grouping. */
-static size_t group_hits(const shade_ctx *c, const rs_hit *h, size_t n, uint32_t *order)
-{
-    size_t nm = c->sd->material_count ? c->sd->material_count : 1;
-    size_t counts[257];
-    size_t nh = 0;
-    if (nm > 256) {
-        for (size_t i = 0; i < n; i++)
-            if (h[i].prim != RS_INVALID) order[nh++] = (uint32_t)i;
-        return nh;
-    }
-    memset(counts, 0, sizeof counts);
-    for (size_t i = 0; i < n; i++)
-        if (h[i].prim != RS_INVALID) counts[c->sd->tri_material[h[i].prim] + 1]++;
-    for (size_t m = 1; m <= nm; m++) counts[m] += counts[m - 1];
-    for (size_t i = 0; i < n; i++)
-        if (h[i].prim != RS_INVALID) order[counts[c->sd->tri_material[h[i].prim]]++] = (uint32_t)i;
-    return counts[nm - 1];
 }
 
 /* One block of cnt elements run as lanes lanes (cnt padded to SHADE_LANES). */

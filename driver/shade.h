@@ -20,6 +20,10 @@ typedef struct shade_ctx {
     rs_stats *stats;    /* NULL: no counting */
 } shade_ctx;
 
+/* The renderer's context for scene sd (built as s): shading width W, the sample seed, and
+   an occlusion range of a tenth of the scene box's diagonal; no counting. */
+shade_ctx shade_context(const scene_data *sd, const rs_scene *s, unsigned width, uint64_t seed);
+
 /* Per-ray identity of a sample: the pixel (global index) and the sample number, the only
    inputs of its random numbers. */
 typedef struct sample_id {

@@ -16,6 +16,7 @@
  * that under-offsets large triangles near the coordinate origin (measured: self-hits on
  * the conference floor). Never fewer than 256 ulps of any coordinate of p moved. */
 #include "shade.h"
+#include "shade_groups.h"
 #include "sampling.h"
 
 #include <math.h>
@@ -31,11 +32,6 @@ static void sky(const float d[3], float out[3])
     out[2] = 1.0f;
 }
 
-static const float *tri_vertex(const scene_data *sd, uint32_t prim, int k)
-{
-    return sd->positions + 3 * (size_t)sd->indices[3 * (size_t)prim + k];
-}
-
 /* Unit geometric normal of prim, flipped to face against d. */
 static void facing_normal(const scene_data *sd, uint32_t prim, const float d[3], float n[3])
 {
@@ -47,29 +43,6 @@ static void facing_normal(const scene_data *sd, uint32_t prim, const float d[3],
     if (!(l > 0)) l = 1;
     double s = m[0] * d[0] + m[1] * d[1] + m[2] * d[2] > 0 ? -1.0 : 1.0;
     for (int k = 0; k < 3; k++) n[k] = (float)(s * m[k] / l);
-}
-
-/* Counting sort of the hits by material: order[0..nh) lists hit rays grouped by
-   material (stable), and the group boundaries are recomputed by the callers. */
-static size_t group_hits(const shade_ctx *c, const rs_hit *h, size_t n, uint32_t *order)
-{
-    size_t nm = c->sd->material_count ? c->sd->material_count : 1;
-    size_t counts[257];
-    int small = nm <= 256;
-    size_t nh = 0;
-    if (!small) {
-        for (size_t i = 0; i < n; i++)
-            if (h[i].prim != RS_INVALID) order[nh++] = (uint32_t)i;
-        return nh;
-    }
-    memset(counts, 0, sizeof counts);
-    for (size_t i = 0; i < n; i++)
-        if (h[i].prim != RS_INVALID) counts[c->sd->tri_material[h[i].prim] + 1]++;
-    for (size_t m = 1; m <= nm; m++) counts[m] += counts[m - 1];
-    for (size_t i = 0; i < n; i++)
-        if (h[i].prim != RS_INVALID) order[counts[c->sd->tri_material[h[i].prim]]++] = (uint32_t)i;
-    nh = counts[nm - 1];
-    return nh;
 }
 
 /* Counts one W-wide shading operation per W elements of each material run of order. */
@@ -169,4 +142,16 @@ void shade_ref_radiance(const shade_ctx *c, const ray_buffer *prim, const rs_hit
         }
         for (int q = 0; q < 3; q++) rgb[3 * i + q] = alb[q] * L[q];
     }
+}
+
+shade_ctx shade_context(const scene_data *sd, const rs_scene *s, unsigned width, uint64_t seed)
+{
+    rs_scene_info info;
+    rs_scene_get_info(s, &info);
+    float diag = 0;
+    for (int k = 0; k < 3; k++) {
+        float d = info.bounds_max[k] - info.bounds_min[k];
+        if (d > 0) diag += d * d;
+    }
+    return (shade_ctx){ sd, width, seed, 0.1f * sqrtf(diag > 0 ? diag : 1.0f), NULL };
 }
