@@ -181,21 +181,13 @@ size_t render_tile_pixels(const render_cfg *c, long t, uint32_t *pix)
     return tile_pixels(c, (int)(t % tiles_x(c)) * c->tile, (int)(t / tiles_x(c)) * c->tile, pix);
 }
 
-/* The tiles of one process (no deal): the selected ones, in scan order, to whichever
-   thread asks next. */
-typedef struct local_deal {
-    const render_cfg *c;
-    long next, total;
-} local_deal;
-
-static long local_next(local_deal *d)
+long render_tile_take(const render_cfg *c, long *next)
 {
+    const long total = render_tile_count(c);
     for (;;) {
-        long t;
-#pragma omp atomic capture
-        t = d->next++;
-        if (t >= d->total) return -1;
-        if (render_tile_selected(d->c, t)) return t;
+        long t = __atomic_fetch_add(next, 1, __ATOMIC_RELAXED);
+        if (t >= total) return -1;
+        if (render_tile_selected(c, t)) return t;
     }
 }
 
@@ -218,7 +210,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
     const long total = render_tile_count(c);
     long selected = 0;
     for (long t = 0; t < total; t++) selected += render_tile_selected(c, t);
-    local_deal ld = { c, 0, total };
+    long next_tile = 0; /* one process: its threads take the tiles in turn */
     const render_deal *deal = c->deal;
     if (deal && deal->start(deal->ctx, out, err, errlen) != 0) {
         render_result_free(out);
@@ -239,7 +231,7 @@ int render(const rs_scene *s, const embree_ref *e, const scene_data *sd, const r
             failed = 1;
         }
         /* a thread without buffers takes no tile (the others render them all) */
-        for (long t; ok && (t = deal ? deal->next(deal->ctx) : local_next(&ld)) >= 0;) {
+        for (long t; ok && (t = deal ? deal->next(deal->ctx) : render_tile_take(c, &next_tile)) >= 0;) {
             uint64_t pr = 0, br = 0;
             render_tile(s, e, c, (int)(t % tiles_x(c)), (int)(t / tiles_x(c)), &w, out, &sc, c->stats ? &pst : NULL,
                         c->stats ? &bst : NULL, &pr, &br);

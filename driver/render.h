@@ -66,6 +66,9 @@ typedef struct render_deal {
 long render_tile_count(const render_cfg *cfg);
 /* 1 if tile t is rendered (--region-stride). */
 int render_tile_selected(const render_cfg *cfg, long t);
+/* The next selected tile from a counter shared by every thread that takes tiles (an atomic
+   increment: any thread may call it), or -1 when none is left. Start *next at 0. */
+long render_tile_take(const render_cfg *cfg, long *next);
 /* The pixels (row-major indices) of tile t in the order the renderer traces them; pix
    holds tile*tile entries. Returns their count. */
 size_t render_tile_pixels(const render_cfg *cfg, long t, uint32_t *pix);

@@ -12,14 +12,7 @@ enum { TAG_ASK = 1, TAG_TILE = 2, TAG_PIXELS = 3, TAG_DONE = 4 };
 enum { HEAD_BYTES = 24, PIXEL_BYTES = 36 };
 
 /* rank 0: the next selected tile, or -1 */
-static long take(mpi_deal *d)
-{
-    for (;;) {
-        long t = __atomic_fetch_add(&d->next_tile, 1, __ATOMIC_RELAXED);
-        if (t >= d->total) return -1;
-        if (render_tile_selected(d->c, t)) return t;
-    }
-}
+static long take(mpi_deal *d) { return render_tile_take(d->c, &d->next_tile); }
 
 static size_t pack(mpi_deal *d, long t, const render_result *o, uint64_t primary, uint64_t bounce)
 {
