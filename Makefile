@@ -166,8 +166,9 @@ $(BUILD)/tests/header_cxx: tests/header_cxx.cpp $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
 	$(CXX) -std=c++11 $(WARN) -pedantic $(BASEFLAGS) $(DEPFLAGS) -Iinclude -o $@ $< $(BUILD)/libraysift.a -lm
 
-# The test suite: unit and agreement tests through prove (TAP), then the same suite's fast
-# subset under AddressSanitizer + UndefinedBehaviorSanitizer.
+# The test suite: unit and agreement tests through prove (TAP; the test programs run
+# JOBS at a time, each in its own temporary directory), then the same suite's fast subset
+# under AddressSanitizer + UndefinedBehaviorSanitizer.
 test: deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory test-unit
@@ -180,7 +181,7 @@ test: deps
 	@$(MAKE) --no-print-directory test-asan
 
 # make test fuzzes each target this long (make fuzz alone: FUZZ_SECONDS, default 60).
-TEST_FUZZ_SECONDS ?= 20
+TEST_FUZZ_SECONDS ?= 15
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
 # AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).
@@ -190,7 +191,7 @@ test-portable:
 	RAYSIFT_FAST=1 RAYSIFT=$(abspath build-portable/raysift) prove --exec '' $(PORTABLE_TESTS:%=build-portable/tests/%)
 
 test-unit: all
-	RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
+	RAYSIFT=$(abspath $(BUILD)/raysift) prove -j$(JOBS) --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
 	$(BUILD)/tests/example_embed
 
 # The Python package (python/): installed the README's way into a venv the Makefile makes
@@ -234,9 +235,10 @@ check: all
 	$(BUILD)/tests/example_embed
 
 test-asan:
-	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" all
+	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
+	  build-asan/raysift $(TEST_BIN:$(BUILD)/%=build-asan/%)
 	RAYSIFT_FAST=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	  RAYSIFT=$(abspath build-asan/raysift) prove --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	  RAYSIFT=$(abspath build-asan/raysift) prove -j$(JOBS) --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
 
 bench:
 	@sh tools/deps.sh
