@@ -236,7 +236,7 @@ check: all
 
 test-asan:
 	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-asan OPT=-O1 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" \
-	  build-asan/raysift $(TEST_BIN:$(BUILD)/%=build-asan/%)
+	  build-asan/raysift build-asan/libraysift.so $(TEST_BIN:$(BUILD)/%=build-asan/%)
 	RAYSIFT_FAST=1 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	  RAYSIFT=$(abspath build-asan/raysift) prove -j$(JOBS) --exec '' $(TEST_BIN:$(BUILD)/%=build-asan/%)
 
