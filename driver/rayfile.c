@@ -92,14 +92,12 @@ static FILE *open_checked(const char *path, const char *magic, size_t record, ui
 }
 
 /* Rays [first, first + *count) of the checked file (*count = SIZE_MAX: to the end). */
-static int read_rays(const char *path, size_t first, size_t count, size_t *total, ray_buffer *rb, char *err,
-                     size_t errlen)
+static int read_rays(const char *path, size_t first, size_t count, ray_buffer *rb, char *err, size_t errlen)
 {
     uint64_t n;
     memset(rb, 0, sizeof *rb);
     FILE *f = open_checked(path, RAYS_MAGIC, 32, &n, err, errlen);
     if (!f) return -1;
-    if (total) *total = (size_t)n;
     if (count == SIZE_MAX) count = first <= n ? (size_t)n - first : 0;
     if (first > n || count > n - first) {
         snprintf(err, errlen, "%s: rays %zu..%zu asked of a file of %llu", path, first, first + count, (unsigned long long)n);
@@ -140,7 +138,7 @@ static int read_rays(const char *path, size_t first, size_t count, size_t *total
 
 int rayfile_read(const char *path, ray_buffer *rb, char *err, size_t errlen)
 {
-    return read_rays(path, 0, SIZE_MAX, NULL, rb, err, errlen);
+    return read_rays(path, 0, SIZE_MAX, rb, err, errlen);
 }
 
 int rayfile_count(const char *path, size_t *count, char *err, size_t errlen)
@@ -155,7 +153,7 @@ int rayfile_count(const char *path, size_t *count, char *err, size_t errlen)
 
 int rayfile_read_range(const char *path, size_t first, size_t count, ray_buffer *rb, char *err, size_t errlen)
 {
-    return read_rays(path, first, count, NULL, rb, err, errlen);
+    return read_rays(path, first, count, rb, err, errlen);
 }
 
 int hitfile_read(const char *path, rs_hit **hits, size_t *count, char *err, size_t errlen)
