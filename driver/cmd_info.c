@@ -6,7 +6,7 @@
 
 static void usage(void)
 {
-    printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W] [--lenient]\n"
+    printf("usage: raysift info SCENE [--threads N] [--leaf N] [--kernel K] [--width W] [--lenient] [--quiet]\n"
            "\n"
            "Loads SCENE (a .glb/.gltf/.obj file, a manifest name, or proc:SPEC), builds its BVH and\n"
            "prints triangle counts (kept, dropped, degenerate), the bounding box, memory of the\n"
@@ -27,13 +27,14 @@ int cmd_info(int argc, char **argv)
 {
     const char *scene = NULL;
     unsigned threads = 2, leaf = 4;
-    int lenient = 0;
+    int lenient = 0, quiet = 0;
     rs_options to;
     rs_options_default(&to);
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else if (!strcmp(a, "--lenient")) lenient = 1;
+        else if (!strcmp(a, "--quiet")) quiet = 1;
         else if (!strcmp(a, "--threads")) threads = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 256);
         else if (!strcmp(a, "--leaf")) leaf = (unsigned)cli_uint("info", a, cli_value("info", argc, argv, &i), 1, 255);
         else if (!strcmp(a, "--kernel")) {
@@ -50,7 +51,7 @@ int cmd_info(int argc, char **argv)
     if (!scene) cli_fail("info", "no scene given (see 'raysift info --help')");
     scene_data sd;
     char err[1024];
-    if (scene_load(scene, &sd, lenient ? SCENE_LENIENT : 0u, err, sizeof err) != 0) cli_fail("info", "%s", err);
+    if (scene_load(scene, &sd, (lenient ? SCENE_LENIENT : 0u) | (quiet ? SCENE_QUIET : 0u), err, sizeof err) != 0) cli_fail("info", "%s", err);
     rs_build_options bo;
     rs_build_options_default(&bo);
     bo.threads = threads;

@@ -24,13 +24,17 @@ static void usage(void)
            "  --res W[xH]    camera resolution, 1..16384 (default 1024; H defaults to W)\n"
            "  --spp N        camera samples per pixel, 1..1024 (default 1)\n"
            "  --seed N       random seed (default 1)\n"
-           "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n");
+           "  --eye X,Y,Z --at X,Y,Z --up X,Y,Z --fov DEG   override the scene's camera\n"
+           "  --lenient      load what can be read of a damaged scene file (skipped parts\n"
+           "                 warned about on stderr); default: refuse it\n"
+           "  --quiet        no warnings\n");
 }
 
 int cmd_rays(int argc, char **argv)
 {
     const char *scene = NULL, *out = NULL;
     int kind = -1, w = 1024, h = 1024, spp = 1, cam_override = 0;
+    unsigned load_flags = 0;
     unsigned long long count = 1000000, seed = 1;
     camera cam = { { 0, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 }, 60 };
     int have[4] = { 0, 0, 0, 0 };
@@ -38,6 +42,8 @@ int cmd_rays(int argc, char **argv)
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else if (!strcmp(a, "--scene")) scene = cli_value("rays", argc, argv, &i);
+        else if (!strcmp(a, "--lenient")) load_flags |= SCENE_LENIENT;
+        else if (!strcmp(a, "--quiet")) load_flags |= SCENE_QUIET;
         else if (!strcmp(a, "--out")) out = cli_value("rays", argc, argv, &i);
         else if (!strcmp(a, "--kind")) kind = cli_choice("rays", a, cli_value("rays", argc, argv, &i), kinds);
         else if (!strcmp(a, "--count")) count = cli_uint("rays", a, cli_value("rays", argc, argv, &i), 1, 1000000000ull);
@@ -53,7 +59,7 @@ int cmd_rays(int argc, char **argv)
     if (!scene || !out || kind < 0) cli_fail("rays", "--scene, --kind and --out are required (see 'raysift rays --help')");
     if ((size_t)w * (size_t)h * (size_t)spp > 1000000000ull) cli_fail("rays", "--res x --spp gives more than 1e9 rays");
     scene_data sd;
-    rs_scene *s = cli_load_scene("rays", scene, &sd, 2, 0);
+    rs_scene *s = cli_load_scene("rays", scene, &sd, 2, load_flags);
     if (kind > 0) {
         if (!sd.has_camera && !have[0]) cli_fail("rays", "%s has no camera: give --eye and --at", scene);
         if (cam_override) {

@@ -127,10 +127,12 @@ static void container(const char *json)
 {
     static unsigned char good[8192], b[8192 + 64];
     const size_t n = slurp(write_glb("good", json, 0), good, sizeof good);
-    struct { const char *name, *want; } cases[] = {
-        { "v1", "version 1" }, { "short", "declares" }, { "long", "declares" }, { "chunkpast", "past the end" },
-        { "binfirst", "not JSON" }, { "twobins", "more than one BIN" }, { "tail", "truncated chunk header" },
-        { "unknown", NULL },
+    /* lenient: the triangles --lenient loads (-1: refused too: a container that cannot be
+       read is not a part to skip) */
+    struct { const char *name, *want; long lenient; } cases[] = {
+        { "v1", "version 1", -1 }, { "short", "declares", -1 }, { "long", "declares", -1 }, { "chunkpast", "past the end", -1 },
+        { "binfirst", "not JSON", -1 }, { "twobins", "more than one BIN", -1 }, { "tail", "truncated chunk header", -1 },
+        { "unknown", NULL, 3 },
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         size_t m = n;
@@ -150,6 +152,7 @@ static void container(const char *json)
         tu_write_file(tu_path(name), b, m);
         scene_data s;
         int rc = scene_load_gltf(tu_path(name), &s, 1, err, sizeof err);
+        tu_cli_scene(tu_path(name), cases[i].want ? -1 : 3, cases[i].lenient);
         if (!cases[i].want)
             ok(rc == 0 && s.triangle_count == 3, "glb %s: a chunk of an unknown type is skipped (%s)", c, rc ? err : "ok");
         else
@@ -171,6 +174,7 @@ static void container(const char *json)
     rc = scene_load_gltf(path, &s, SCENE_QUIET | SCENE_LENIENT, err, sizeof err);
     ok(rc == 0 && s.triangle_count == 3 && s.skipped_unreadable == 1, "lenient: loaded, the requirement counted (%s)", rc ? err : "ok");
     if (rc == 0) scene_data_free(&s);
+    tu_cli_scene(path, -1, 3);
     char cmd_err[1024];
     const unsigned char no_rays[16] = { 'R', 'S', 'R', 'A', 'Y', 'S', '0', '1' }; /* count 0 */
     tu_write_file(tu_path("none.rays"), no_rays, sizeof no_rays);
@@ -200,6 +204,7 @@ static void hierarchy(void)
     scene_data s;
     char err[1024];
     int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
+    tu_cli_scene(path, 3, 3);
     if (!ok(rc == 0, "node hierarchy file loads (%s)", rc ? err : "ok")) return;
     ok(s.triangle_count == 3 && s.vertex_count == 9, "3 triangles from 3 primitives in 2 meshes (got %zu)", s.triangle_count);
     ok(near3(vtx(&s, 0, 0), 10, 0, 0) && near3(vtx(&s, 0, 1), 10, 2, 0) && near3(vtx(&s, 0, 2), 8, 0, 0),
@@ -217,7 +222,9 @@ static void hierarchy(void)
     rc = scene_load_gltf(glb, &s, 1, err, sizeof err);
     ok(rc == 0 && s.triangle_count == 3 && near3(vtx(&s, 0, 1), 10, 2, 0), "the same scene as .glb loads the same");
     scene_data_free(&s);
+    tu_cli_scene(glb, 3, 3);
     glb = write_glb("trunc", jg, 60);
+    tu_cli_scene(glb, -1, -1);
     rc = scene_load_gltf(glb, &s, 1, err, sizeof err);
     ok(rc == -1 && strstr(err, "trunc.glb"), "a truncated .glb is a clear error (%s)", err);
     container(jg);
@@ -237,7 +244,9 @@ static void modes(void)
         "\"bufferViews\":[{\"buffer\":0,\"byteLength\":60}],\"buffers\":[{\"byteLength\":60,\"uri\":\"%BIN%\"}]}";
     scene_data s;
     char err[1024];
-    int rc = scene_load_gltf(write_gltf("modes", json), &s, 1, err, sizeof err);
+    const char *path = write_gltf("modes", json);
+    tu_cli_scene(path, 6, 6);
+    int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
     if (!ok(rc == 0, "strip/fan/lines/points file loads (%s)", rc ? err : "ok")) return;
     ok(s.triangle_count == 6, "a 5-vertex strip and a 5-vertex fan give 3 triangles each (got %zu)", s.triangle_count);
     ok(s.skipped_primitives == 2, "lines and points are skipped and counted (%zu)", s.skipped_primitives);
@@ -264,6 +273,7 @@ static void bad_geometry(void)
     scene_data s;
     char err[1024];
     const char *nan_path = write_gltf("nan", json);
+    tu_cli_scene(nan_path, -1, 1); /* lenient: 3 triangles, one with a NaN vertex, one with index 7: 1 kept */
     int rc = scene_load_gltf(nan_path, &s, 1, err, sizeof err);
     ok(rc == -1 && strstr(err, "index 7") && strstr(err, "mesh 0, primitive 0, accessor 1"),
        "strict: an index past the vertices is refused, named (%s)", err);
@@ -329,6 +339,8 @@ static void hostile(void)
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         const char *path = write_gltf(cases[i].name, cases[i].json);
+        /* lenient: a scene reaching no mesh loads empty; the rest are refused */
+        tu_cli_scene(path, -1, cases[i].load_ok && !strstr(cases[i].json, "POSITION") ? 0 : -1);
         int rc = scene_load_gltf(path, &s, 1, err, sizeof err);
         ok(rc == -1 && (!cases[i].want || strstr(err, cases[i].want)) && strstr(err, cases[i].name) &&
                strchr(err, '\n') == NULL,
@@ -352,6 +364,7 @@ static void hostile(void)
     tu_write_file(tu_path("junk.glb"), junk, sizeof junk);
     int rc = scene_load_gltf(tu_path("junk.glb"), &s, 1, err, sizeof err);
     ok(rc == -1, "a garbage .glb is an error (%s)", err);
+    tu_cli_scene(tu_path("junk.glb"), -1, -1);
     char cmd_err[1024];
     rc = tu_run(cmd_err, sizeof cmd_err, "%s info '%s'", tu_raysift(), tu_path("junk.glb"));
     ok(rc == 2 && strstr(cmd_err, "junk.glb"), "raysift info on it: exit 2 naming the file");
@@ -449,6 +462,7 @@ static void quantized(void)
                  geometry_glb(qname, ext, "\"translation\":[1,-2,0.125],\"scale\":[0.5,0.25,2]", acc, views, 1));
         scene_data s;
         char err[1024];
+        tu_cli_scene(qpath, 8, 8);
         int rc = scene_load_gltf(qpath, &s, 0, err, sizeof err);
         ok(rc == 0 && s.triangle_count == 8 && same_positions(&s, want, 9),
            "KHR_mesh_quantization %s POSITION: 8 triangles, positions dequantised then transformed (%s)", types[t].name,
@@ -471,6 +485,7 @@ static void quantized(void)
             put_raw(q, 9 * stride);
             put_raw(tri, sizeof tri);
             const char *np = geometry_glb("quant_noext", "", "", acc, views, 1);
+            tu_cli_scene(np, -1, -1);
             rc = scene_load_gltf(np, &s, 0, err, sizeof err);
             ok(rc == -1 && strstr(err, "KHR_mesh_quantization") && strstr(err, "POSITION"),
                "an integer POSITION without KHR_mesh_quantization: refused, naming it (%s)", err);
@@ -495,6 +510,7 @@ static void sparse(void)
     snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},"
              "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", bo, ao, ro);
     const char *p = geometry_glb("sparse_pos", "", "", acc, views, 0);
+    tu_cli_scene(p, 1, 1);
     const float want[9] = { 5, 5, 5, 1, 0, 0, 7, 0, 1 };
     int rc = scene_load_gltf(p, &s, 0, err, sizeof err);
     ok(rc == 0 && s.triangle_count == 1 && same_positions(&s, want, 3), "sparse POSITION: the values substituted (%s)",
@@ -510,6 +526,7 @@ static void sparse(void)
              "\"sparse\":{\"count\":2,\"indices\":{\"bufferView\":0,\"componentType\":5121},\"values\":{\"bufferView\":1}}}");
     snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":2},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", ao, ro);
     p = geometry_glb("sparse_zero", "", "", acc, views, 0);
+    tu_cli_scene(p, 1, 1);
     rc = scene_load_gltf(p, &s, 0, err, sizeof err);
     ok(rc == 0 && s.triangle_count == 1 && same_positions(&s, base, 3),
        "POSITION without a bufferView: zeros, then the sparse values (%s)", rc ? err : "ok");
@@ -525,6 +542,7 @@ static void sparse(void)
     snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":12},"
              "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4}", qo, io, iao, ivo);
     p = geometry_glb("sparse_idx", "", "", acc, views, 1);
+    tu_cli_scene(p, 2, 2);
     rc = scene_load_gltf(p, &s, 0, err, sizeof err);
     ok(rc == 0 && s.triangle_count == 2 && s.indices[3] == 0 && s.indices[4] == 2 && s.indices[5] == 3,
        "sparse indices: the second triangle is (0, 2, 3) (%s)", rc ? err : "ok");
@@ -542,6 +560,7 @@ static void sparse(void)
         snprintf(views, sizeof views, "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":4},"
                  "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":24}", bo, ao, ro);
         p = geometry_glb("sparse_bad", "", "", acc, views, 0);
+        tu_cli_scene(p, -1, -1);
         rc = scene_load_gltf(p, &s, 0, err, sizeof err);
         ok(rc == -1 && strstr(err, what[b]) && strstr(err, "accessor 0") && !strchr(err, '\n'),
            "sparse indices %s: refused in one line (%s)", what[b], err);
@@ -566,6 +585,7 @@ static void uriless_buffer(void)
         char j[2048];
         snprintf(j, sizeof j, "%s\"bufferViews\":[{\"buffer\":%d,\"byteLength\":36}],%s", head, used ? 0 : 1, tail);
         const char *path = write_gltf(used ? "uriless_used" : "uriless_unused", j);
+        tu_cli_scene(path, used ? -1 : 1, used ? -1 : 1);
         scene_data s;
         char err[1024];
         int rc = scene_load_gltf(path, &s, 0, err, sizeof err);

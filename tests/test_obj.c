@@ -65,9 +65,7 @@ static void valid(void)
                 ok(s.indices[3] == 0 && s.indices[4] == 1 && s.indices[5] == 3, "negative.obj: relative indices resolved");
             scene_data_free(&s);
         }
-        char out[1024];
-        rc = tu_run(out, sizeof out, "%s info '%s' | grep -q '^triangles: *%zu$'", tu_raysift(), path, cases[i].triangles);
-        ok(rc == 0, "raysift info %s: %zu triangles", cases[i].name, cases[i].triangles);
+        tu_cli_scene(path, (long)cases[i].triangles, (long)cases[i].triangles);
     }
 }
 
@@ -118,14 +116,7 @@ static void broken(void)
             ok(rc == -1 && strstr(err, "no triangles"), "%s --lenient: still no triangles, refused (%s)", cases[i].name, err);
         }
         if (rc == 0) scene_data_free(&s);
-        char cmd_err[2048];
-        rc = tu_run(cmd_err, sizeof cmd_err, "%s trace --scene '%s' --rays /dev/null --out '%s' 2>&1 >/dev/null | head -5 >&2; exit $(%s info '%s' >/dev/null 2>&1; echo $?)",
-                    tu_raysift(), path, tu_path("x.hits"), tu_raysift(), path);
-        int lines = 0;
-        for (char *c = cmd_err; *c; c++)
-            if (*c == '\n') { lines++; *c = ' '; }
-        ok(rc == 2 && lines == 1 && !tu_exists(tu_path("x.hits")), "raysift info %s: exit 2; trace: one line, no output (%s)",
-           cases[i].name, cmd_err);
+        tu_cli_scene(path, -1, cases[i].lenient_triangles ? (long)cases[i].lenient_triangles : -1);
     }
     /* bytes that are not text */
     const char nul[] = "v 0 0 0\nv 1 0 0\0\nv 0 1 0\nf 1 2 3\n";
@@ -223,6 +214,7 @@ int main(void)
     if (!tu_fast()) {
         round_trip("conference");
         round_trip("sibenik");
+        round_trip("dragon");
     }
     return tap_done();
 }

@@ -106,6 +106,84 @@ int tu_load(const char *arg, scene_data *sd, rs_scene **s)
     return 0;
 }
 
+/* The count after "label:" in the info text (-1 if absent). */
+static long info_count(const char *text, const char *label)
+{
+    const char *p = strstr(text, label);
+    return p ? strtol(p + strlen(label), NULL, 10) : -1;
+}
+
+/* One line of stderr (a final newline at most) that names the file; the newlines of err
+   are then made spaces (for the TAP line). */
+static int one_line_naming(char *err, const char *file)
+{
+    const char *base = strrchr(file, '/');
+    base = base ? base + 1 : file;
+    const char *nl = strchr(err, '\n');
+    const int one = err[0] && (!nl || !nl[1]) && strstr(err, base) != NULL;
+    for (char *c = err; *c; c++)
+        if (*c == '\n') *c = ' ';
+    return one;
+}
+
+void tu_cli_scene(const char *file_in, long want_strict, long want_lenient)
+{
+    char file[512], info[512], rays[512], hits[512], err[2048];
+    snprintf(file, sizeof file, "%s", file_in);
+    snprintf(info, sizeof info, "%s", tu_path("cli_info.txt"));
+    snprintf(rays, sizeof rays, "%s", tu_path("cli.rays"));
+    snprintf(hits, sizeof hits, "%s", tu_path("cli.hits"));
+    const char *base = strrchr(file, '/') ? strrchr(file, '/') + 1 : file;
+    for (int lenient = 0; lenient <= 1; lenient++) {
+        const long want = lenient ? want_lenient : want_strict;
+        const char *flags = lenient ? "--lenient --quiet" : "";
+        const char *mode = lenient ? " --lenient" : "";
+        remove(hits);
+        int rc = tu_run(err, sizeof err, "%s info %s '%s' > '%s'", tu_raysift(), flags, file, info);
+        if (want < 0) {
+            ok(rc == 2 && one_line_naming(err, file), "raysift info%s %s: exit 2, one line naming it (%d: %s)", mode, base,
+               rc, err);
+            /* valid rays (of a procedural scene): the refusal must be the scene's */
+            static char any_rays[512];
+            if (!any_rays[0]) {
+                snprintf(any_rays, sizeof any_rays, "%s", tu_path("cli_any.rays"));
+                tu_run(NULL, 0, "%s rays --scene proc:room --kind random --count 100 --out '%s'", tu_raysift(), any_rays);
+            }
+            rc = tu_run(err, sizeof err, "%s trace %s --scene '%s' --rays '%s' --out '%s'", tu_raysift(), flags, file, any_rays,
+                        hits);
+            ok(rc == 2 && one_line_naming(err, file) && !tu_exists(hits),
+               "raysift trace%s %s: exit 2, one line, no output (%d: %s)", mode, base, rc, err);
+            continue;
+        }
+        char text[8192] = "";
+        FILE *f = fopen(info, "r");
+        if (f) {
+            text[fread(text, 1, sizeof text - 1, f)] = 0;
+            fclose(f);
+        }
+        const long total = info_count(text, "\ntriangles:"), in_bvh = info_count(text, "in the BVH:");
+        const int quiet = !err[0];
+        for (char *c = err; *c; c++)
+            if (*c == '\n') *c = ' ';
+        ok(rc == 0 && in_bvh == want && (lenient || total == want) && (!lenient || quiet),
+           "raysift info%s %s: %ld triangles (printed %ld, %ld in the BVH%s%s)", mode, base, want, total, in_bvh,
+           err[0] && lenient ? "; stderr not quiet: " : "", lenient ? err : "");
+        if (want == 0) continue; /* an empty scene: nothing to aim rays at */
+        rc = tu_run(err, sizeof err, "%s rays %s --scene '%s' --kind random --count 2000 --seed 7 --out '%s' && "
+                    "%s trace %s --scene '%s' --rays '%s' --out '%s' --quiet",
+                    tu_raysift(), flags, file, rays, tu_raysift(), flags, file, rays, hits);
+        rs_hit *h = NULL;
+        size_t n = 0, hit = 0;
+        char e[1024];
+        const int read = rc == 0 && hitfile_read(hits, &h, &n, e, sizeof e) == 0;
+        for (size_t i = 0; read && i < n; i++) hit += h[i].prim != RS_INVALID;
+        for (char *c = err; *c; c++)
+            if (*c == '\n') *c = ' ';
+        free(h);
+        ok(read && n == 2000 && hit > 0, "raysift rays + trace%s %s: 2000 records, %zu hits (%d: %s)", mode, base, hit, rc, err);
+    }
+}
+
 int tu_fast(void)
 {
     const char *e = getenv("RAYSIFT_FAST");

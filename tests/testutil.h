@@ -23,6 +23,14 @@ int tu_exists(const char *path);
 int tu_write_file(const char *path, const void *data, size_t len);
 /* Loads a scene argument; returns 0, or -1 (with a diag) when a real scene is absent. */
 int tu_load(const char *arg, scene_data *sd, rs_scene **s);
+/* One scene file of a loader corpus through the command line (issue 17): raysift info
+   FILE, then raysift rays (random, aimed at it) and raysift trace of them, once strictly
+   and once with --lenient --quiet. want_strict, want_lenient: the triangles the test
+   computed itself (info's "triangles" and "in the BVH" lines; lenient: "in the BVH"), or -1
+   for a refusal: exit status 2, one line on stderr naming the file, no output file. A
+   loaded scene with triangles must give every ray a record and at least one hit. Emits
+   TAP lines. */
+void tu_cli_scene(const char *file, long want_strict, long want_lenient);
 /* 1 when RAYSIFT_FAST is set (sanitizer runs): smaller workloads. */
 int tu_fast(void);
 
