@@ -142,11 +142,28 @@ struct Importer {
     // (count x components, as numbers): the bufferView's elements, or zeros without one,
     // then the sparse substitutions (glTF 2.0 3.6.2.3: indices strictly increasing and
     // below count, values of the accessor's component type). False with why.
+    static std::string type_name(int t)
+    {
+        switch (t) {
+        case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+        case TINYGLTF_TYPE_VEC2: return "VEC2";
+        case TINYGLTF_TYPE_VEC3: return "VEC3";
+        case TINYGLTF_TYPE_VEC4: return "VEC4";
+        case TINYGLTF_TYPE_MAT2: return "MAT2";
+        case TINYGLTF_TYPE_MAT3: return "MAT3";
+        case TINYGLTF_TYPE_MAT4: return "MAT4";
+        default: return "(unknown)";
+        }
+    }
+
     bool decode(int index, int type, Use use, size_t &count, std::vector<double> &vals, std::string &why)
     {
         if (index < 0 || (size_t)index >= model.accessors.size()) { why = "accessor index out of range"; return false; }
         const tinygltf::Accessor &a = model.accessors[index];
-        if (a.type != type) { why = "accessor has the wrong type"; return false; }
+        if (a.type != type) {
+            why = "type " + type_name(a.type) + " is not allowed here (" + type_name(type) + " needed)";
+            return false;
+        }
         if (!allowed(use, a.componentType, a.normalized)) {
             why = "component type " + std::to_string(a.componentType) + (a.normalized ? " (normalized)" : "") +
                   " is not allowed for " + use_name(use) +

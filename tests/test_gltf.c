@@ -336,6 +336,40 @@ static void hostile(void)
         { "badindex",
           "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0,7,-3]}],\"nodes\":[{\"mesh\":4}]}",
           NULL, 1 },
+        /* the rest of the issue's list: a bufferView longer than its buffer, a POSITION count
+           of 2^40, a VEC2 and an UNSIGNED_BYTE POSITION (no KHR_mesh_quantization), and a
+           file whose first problem is a warning (lines skipped) and then a fatal one */
+        { "viewlong",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":4000}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          NULL, 1 },
+        { "count2p40",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":1099511627776,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          NULL, 1 },
+        { "vec2",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC2\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          "VEC2", 1 },
+        { "ubyte",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5121,\"count\":3,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          "KHR_mesh_quantization", 1 },
+        { "warnfatal",
+          "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"mode\":1},"
+          "{\"attributes\":{\"POSITION\":0},\"indices\":0}]}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],\"buffers\":[{\"byteLength\":36,\"uri\":\"%BIN%\"}]}",
+          "indices", 1 },
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         const char *path = write_gltf(cases[i].name, cases[i].json);
@@ -598,8 +632,62 @@ static void uriless_buffer(void)
     }
 }
 
+/* Base64 of the bin buffer (RFC 4648), for a data: URI. */
+static char *bin_base64(void)
+{
+    static const char al[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    char *o = malloc(4 * (binlen / 3 + 1) + 1), *q = o;
+    for (size_t i = 0; i < binlen; i += 3) {
+        const uint32_t v = (uint32_t)bin[i] << 16 | (i + 1 < binlen ? (uint32_t)bin[i + 1] << 8 : 0) |
+                           (i + 2 < binlen ? bin[i + 2] : 0);
+        *q++ = al[v >> 18 & 63];
+        *q++ = al[v >> 12 & 63];
+        *q++ = i + 1 < binlen ? al[v >> 6 & 63] : '=';
+        *q++ = i + 2 < binlen ? al[v & 63] : '=';
+    }
+    *q = 0;
+    return o;
+}
+
+/* The default scene ("scene") or else the first; one mesh instanced under two nodes; the
+   buffer as a base64 data: URI. Triangle counts and positions computed here. */
+static void scenes_instances_data_uri(void)
+{
+    binlen = 0;
+    const float p[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
+    put_f(p, 9);
+    char *b64 = bin_base64();
+    const char *fmt =
+        "{\"asset\":{\"version\":\"2.0\"},%s\"scenes\":[{\"nodes\":[0]},{\"nodes\":[1,2]}],"
+        "\"nodes\":[{\"mesh\":0},{\"translation\":[0,0,5],\"mesh\":0},{\"translation\":[0,0,-5],\"mesh\":0}],"
+        "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+        "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}],"
+        "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
+        "\"buffers\":[{\"byteLength\":36,\"uri\":\"data:application/octet-stream;base64,%s\"}]}";
+    for (int dflt = 0; dflt <= 1; dflt++) {
+        char j[4096];
+        snprintf(j, sizeof j, fmt, dflt ? "\"scene\":1," : "", b64);
+        const char *path = write_gltf(dflt ? "scene1_data" : "scene_first_data", j);
+        char kept[512];
+        snprintf(kept, sizeof kept, "%s", path);
+        scene_data s;
+        char err[1024];
+        int rc = scene_load_gltf(kept, &s, 0, err, sizeof err);
+        if (!dflt)
+            ok(rc == 0 && s.triangle_count == 1 && near3(vtx(&s, 0, 1), 1, 0, 0),
+               "no default scene: the first scene's one node (data: URI buffer) (%s)", rc ? err : "ok");
+        else
+            ok(rc == 0 && s.triangle_count == 2 && near3(vtx(&s, 0, 1), 1, 0, 5) && near3(vtx(&s, 1, 2), 0, 1, -5),
+               "\"scene\": 1: one mesh instanced under two nodes, each with its translation (%s)", rc ? err : "ok");
+        if (rc == 0) scene_data_free(&s);
+        tu_cli_scene(kept, dflt ? 2 : 1, dflt ? 2 : 1);
+    }
+    free(b64);
+}
+
 int main(void)
 {
+    scenes_instances_data_uri();
     uriless_buffer();
     quantized();
     sparse();
