@@ -290,7 +290,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 }
                 if (!some) continue;
             }
-            /* nearest first; any hit: leaf children first (they can finish rays) */
+            /* nearest first (for any hit too: leaf children first was no faster) */
             int k = sp++;
             while (k > first && stack[k - 1].t < e.t) {
                 stack[k] = stack[k - 1];
