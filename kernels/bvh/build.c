@@ -36,11 +36,13 @@ static void box_empty(box *b)
     for (int k = 0; k < 3; k++) { b->lo[k] = INFINITY; b->hi[k] = -INFINITY; }
 }
 
-static void box_grow(box *b, const float *lo, const float *hi)
+/* Branch-free (min and max instructions, unconditional stores): the binning's inner loop
+   grows boxes whose outcome a branch predictor cannot guess. No NaN reaches a box. */
+static inline void box_grow(box *b, const float *lo, const float *hi)
 {
     for (int k = 0; k < 3; k++) {
-        if (lo[k] < b->lo[k]) b->lo[k] = lo[k];
-        if (hi[k] > b->hi[k]) b->hi[k] = hi[k];
+        b->lo[k] = lo[k] < b->lo[k] ? lo[k] : b->lo[k];
+        b->hi[k] = hi[k] > b->hi[k] ? hi[k] : b->hi[k];
     }
 }
 
@@ -59,8 +61,9 @@ static double box_area(const box *b)
 static inline int bin_of(float c, float lo, float scale, unsigned bins)
 {
     float f = (c - lo) * scale;
-    if (!(f > 0.0f)) return 0;
-    if (f >= (float)bins) return (int)bins - 1;
+    const float top = (float)(bins - 1);
+    f = f > 0.0f ? f : 0.0f;  /* NaN and negatives: 0 */
+    f = f < top ? f : top;    /* +inf and past the last bin: the last (branch-free) */
     return (int)f;
 }
 
@@ -81,20 +84,18 @@ typedef struct bin_set {
 static void bin_range(const build_ctx *c, size_t b, size_t e, const box *cb, const float *scale,
                       const int *use, unsigned K, bin_set *set)
 {
-    for (int axis = 0; axis < 3; axis++) memset(set->counts[axis], 0, K * sizeof set->counts[axis][0]);
+    for (int axis = 0; axis < 3; axis++) {
+        memset(set->counts[axis], 0, K * sizeof set->counts[axis][0]);
+        for (unsigned k = 0; k < K; k++) box_empty(&set->bins[axis][k]);
+    }
     for (size_t i = b; i < e; i++) {
         const uint32_t r = c->refs[i];
         const float *lo = c->prims[r].bmin, *hi = c->prims[r].bmax, *cen = &c->centroid[3 * (size_t)r];
         for (int axis = 0; axis < 3; axis++) {
             if (!use[axis]) continue;
             const int bi = bin_of(cen[axis], cb->lo[axis], scale[axis], K);
-            box *bx = &set->bins[axis][bi];
-            if (set->counts[axis][bi]++ == 0) {
-                memcpy(bx->lo, lo, sizeof bx->lo);
-                memcpy(bx->hi, hi, sizeof bx->hi);
-            } else {
-                box_grow(bx, lo, hi);
-            }
+            set->counts[axis][bi]++;
+            box_grow(&set->bins[axis][bi], lo, hi);
         }
     }
 }
