@@ -6,9 +6,9 @@
  * a node's substream is read W rays at a time; each group's ray data is gathered once and
  * tested against every child box of the node, and the survivors of each child are
  * compacted into that child's substream. One gather serves up to W box tests, where the
- * binary stream kernel gathers once per child visit. Children are then visited in order
- * of their survivors' mean entry distance (nearest first), so closer hits shrink tfar
- * before farther children are filtered.
+ * binary stream kernel gathers once per child visit. Children are then visited leaf
+ * children first (their hits shrink tfar, or finish any-hit rays, before the inner
+ * children are filtered), then the child with the most rays first.
  *
  * Single-ray phase (Benthin, Wald, Woop, Ernst & Mark, "Combining Single and Packet-Ray
  * Tracing for Arbitrary Ray Distributions on the Intel MIC Architecture", TVCG 2012): a
@@ -42,24 +42,26 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
     for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
 }
 
-/* Visit order of a node's children (smallest key first; measured in docs/performance.md):
-   leaf children before inner ones, since their hits shorten tfar (closest hit) or finish
-   rays (any hit) before the inner children are filtered; then, for closest hit, the
-   nearest mean entry distance of the child's rays, and for any hit, the most rays. */
+/* Visit order of a node's children, for closest and any hit alike (smallest key first;
+   measured in docs/performance.md): leaf children before inner ones, since their hits
+   shorten tfar (closest hit) or finish rays (any hit) before the inner children are
+   filtered; then the child with the most rays. (Closest hit once took the nearest mean
+   entry distance of the child's rays: the filter then summed every survivor's entry, which
+   cost more than the better order saved.) */
 typedef struct visit_key {
     int inner;
-    float k;
+    size_t rays;
 } visit_key;
 
-static inline visit_key make_key(int leaf, size_t count, float tsum, int any)
+static inline visit_key make_key(int leaf, size_t count)
 {
-    return (visit_key){ !leaf, any ? -(float)count : tsum / (float)count };
+    return (visit_key){ !leaf, count };
 }
 
 /* 1 if a is to be visited after b */
 static inline int key_after(visit_key a, visit_key b)
 {
-    return a.inner != b.inner ? a.inner > b.inner : a.k > b.k;
+    return a.inner != b.inner ? a.inner > b.inner : a.rays < b.rays;
 }
 
 /* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
@@ -166,8 +168,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             in = w->pool + v.off; /* the pool may have moved */
             int32_t *out = w->pool + top;
             size_t cnt[RS_W];
-            float tsum[RS_W];
-            filter_children(w, nd, nc, in, v.len, out, stride, cnt, tsum, robust, any, st);
+            filter_children(w, nd, nc, in, v.len, out, stride, cnt, robust, st);
             /* the child substreams stay where the filter wrote them (child c at out +
                c * stride) when the pool as it is holds them and a next level of W such
                regions (a child's stride is at most this one), so that leaving them
@@ -185,7 +186,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 else if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
                 visit kv = { { nd->child[c], nd->count[c] }, pos, cnt[c], 0, w->finished };
-                visit_key kc = make_key(nd->count[c] > 0, cnt[c], tsum[c], any);
+                visit_key kc = make_key(nd->count[c] > 0, cnt[c]);
                 size_t q = k++;
                 while (q > 0 && key_after(kc, key[q - 1])) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
                 kids[q] = kv;

@@ -18,19 +18,18 @@ static inline int children_used(const wnode *nd)
 }
 
 /* Where a node's filter writes: child c's survivors to out + c * stride, their count to
-   cnt[c], and (closest hit) their entry distances summed lane-wise into acc[c]. */
+   cnt[c]. */
 typedef struct child_streams {
     int32_t *out;
     size_t stride;
     size_t *cnt;
-    vfloat *acc;
 } child_streams;
 
 /* Tests one gathered group r (lanes in bits `lanes`, ray indices idx) against the nc
    children of node nd and appends each child's survivors to its substream (see
    filter_children); the mode's flags are constants in each call (RS_FOLD_FLAG). */
 static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lanes, const box_ray *r,
-                                child_streams o, box_mode mode, int any)
+                                child_streams o, box_mode mode)
 {
     vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
     for (int c = 0; c < nc; c++) {
@@ -40,7 +39,6 @@ static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lane
         vfloat te, tx;
         box_slabs(r, box_sides_signed(b, nx, ny, nz), mode, &te, &tx);
         unsigned hit = vle_bits(te, tx, lanes);
-        if (!any) o.acc[c] = o.acc[c] + vkeep(hit, te); /* any hit orders by count */
         o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], idx, hit);
     }
 }
@@ -51,7 +49,7 @@ static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lane
    ray's hits and entry distances are those filter_group computes. The group's ray data
    (lanes = rays) is permuted to the pairs, the node's plane arrays to their children. */
 static inline void filter_pairs(const wnode *nd, int nc, int m, vint idx, const box_ray *g,
-                                child_streams o, box_mode mode, int any)
+                                child_streams o, box_mode mode)
 {
     const vint iota = viota();
     const int np = m * nc;
@@ -81,22 +79,18 @@ static inline void filter_pairs(const wnode *nd, int nc, int m, vint idx, const 
     for (int k = 0; k < m; k++) lanes_c |= 1u << (k * nc);
     for (int c = 0; c < nc; c++, lanes_c <<= 1) {
         const unsigned h = hit & lanes_c;
-        if (!any) o.acc[c] = o.acc[c] + vkeep(h, te);
         o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], pidx, h);
     }
 }
 
 /* Filters in[0..n) against every child of nd: child c's survivors go to out + c*stride
-   (stride >= n + RS_W), their count to cnt[c] and, for closest hit, their summed entry
-   distance to tsum[c]. A group whose rays x children fit in W lanes (a small substream,
+   (stride >= n + RS_W), their count to cnt[c]. A group whose rays x children fit in W lanes (a small substream,
    or the last group of one) is tested as ray/child pairs (filter_pairs). */
 static void filter_children(const stream_ws *w, const wnode *nd, int nc, const int32_t *in,
-                            size_t n, int32_t *out, size_t stride, size_t *cnt, float *tsum,
-                            int robust, int any, rs_stats *st)
+                            size_t n, int32_t *out, size_t stride, size_t *cnt, int robust, rs_stats *st)
 {
     const vint iota = viota();
-    vfloat acc[RS_W];
-    for (int c = 0; c < nc; c++) { cnt[c] = 0; acc[c] = vsplat(0.0f); }
+    for (int c = 0; c < nc; c++) cnt[c] = 0;
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vmask lanes = iota < m;
@@ -117,26 +111,20 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
             ox = oy = oz = vsplat(0.0f);
         }
         const box_ray g = { ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar };
-        const child_streams o = { out, stride, cnt, acc };
+        const child_streams o = { out, stride, cnt };
         /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
         const int nonneg = vall(tnear >= 0.0f);
         if (m * nc <= RS_W && nc > 1) {
-            RS_FOLD_FLAG(nonneg, filter_pairs(nd, nc, m, idx, &g, o, (box_mode){ robust, B_ }, any));
+            RS_FOLD_FLAG(nonneg, filter_pairs(nd, nc, m, idx, &g, o, (box_mode){ robust, B_ }));
             RS_COUNT(st, box_ops, 1);
             RS_COUNT(st, box_issued, RS_W);
             RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
             continue;
         }
-        RS_FOLD_FLAG(nonneg, filter_group(nd, nc, idx, lane_bits, &g, o, (box_mode){ robust, B_ }, any));
+        RS_FOLD_FLAG(nonneg, filter_group(nd, nc, idx, lane_bits, &g, o, (box_mode){ robust, B_ }));
         RS_COUNT(st, box_ops, nc);
         RS_COUNT(st, box_issued, (size_t)nc * RS_W);
         RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
-    }
-    for (int c = 0; c < nc; c++) {
-        float sum = 0.0f;
-        if (!any) /* any hit orders by count: no sums */
-            for (int l = 0; l < RS_W; l++) sum += acc[c][l];
-        tsum[c] = sum;
     }
 }
 
