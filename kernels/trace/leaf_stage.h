@@ -10,11 +10,11 @@
    their tfar. Fields the chosen test does not read are zero. */
 static inline vfloat gather_leaf_rays(const stream_ws *w, vint idx, int mt, vray *r)
 {
-    memset(r, 0, sizeof *r);
     vfloat rf[REC_FLOATS];
     load_records(w, rec_offsets(idx), rf);
-    r->ox = rf[REC_OX]; r->oy = rf[REC_OY]; r->oz = rf[REC_OZ];
-    r->tnear = rf[REC_TNEAR];
+    /* a compound literal, not a memset: stores to fields no test reads are dropped
+       once this is inlined (a memset of the whole vray was a library call per group) */
+    *r = (vray){ .ox = rf[REC_OX], .oy = rf[REC_OY], .oz = rf[REC_OZ], .tnear = rf[REC_TNEAR] };
     if (mt) {
         r->dx = vgather(w->dx, idx); r->dy = vgather(w->dy, idx); r->dz = vgather(w->dz, idx);
     } else {
