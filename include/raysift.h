@@ -159,9 +159,11 @@ typedef enum rs_kernel {
                               every child box in one pass (Tsakok 2009); substreams smaller
                               than single_below continue one ray at a time, each ray against
                               all W children at once (Benthin et al. 2012) */
-    RS_KERNEL_WIDE_PACKET = 4 /* packets of W consecutive rays over the W-ary tree, every child
-                              tested against the packet (for coherent rays laid out as pixel
-                              blocks, like the packet kernel) */
+    RS_KERNEL_WIDE_PACKET = 4 /* packets over the W-ary tree, for coherent rays laid out as pixel
+                              blocks (like the packet kernel): 16 consecutive rays sharing
+                              direction signs meet all W children of a node in one frustum
+                              test; other packets, W rays each, test every child against
+                              each ray */
 } rs_kernel;
 
 /* SIMD-efficiency and work counters (definitions in docs/performance.md). A W-wide
