@@ -53,7 +53,7 @@ KERNEL_SIMD := kernels/trace/stream.c kernels/trace/packet.c kernels/trace/wide.
 # compiled once per width without a counting twin: the all-hits walk over the wide tree
 # and the filter primitive the tests call, and the two forms of one node's filter the bench
 # compares (vector extensions, omp simd alone)
-CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/filter_check.c kernels/trace/filter_omp.c
+CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/filter_check.c kernels/trace/filter_omp.c kernels/trace/frustum_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
               $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \
@@ -185,7 +185,7 @@ TEST_FUZZ_SECONDS ?= 15
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
 # AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).
-PORTABLE_TESTS := test_filter_stats test_scalar test_kernels
+PORTABLE_TESTS := test_filter_stats test_scalar test_kernels test_frustum
 test-portable:
 	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-portable ARCH=x86-64 OPT=-O2 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
 	RAYSIFT_FAST=1 RAYSIFT=$(abspath build-portable/raysift) prove --exec '' $(PORTABLE_TESTS:%=build-portable/tests/%)

@@ -17,8 +17,9 @@
  *   rs_wide_packet_closest_w16 rs_wide_packet_any_w16
  * and, for the tests, rs_filter_check_w4/8/16 and rs_filter_has_hw_w4/8/16
  * (trace/filter_check.c), and for the bench rs_filter_box_vec_w4/8/16 and
- * rs_filter_box_omp_w4/8/16 (trace/filter_omp.c). tests/test_exports checks that the library defines exactly
- * these.
+ * rs_filter_box_omp_w4/8/16 (trace/filter_omp.c), and for the tests rs_frustum_check_w4
+ * rs_frustum_check_w8 rs_frustum_check_w16 (trace/frustum_check.c). tests/test_exports
+ * checks that the library defines exactly these.
  */
 #ifndef RS_KERNELS_H
 #define RS_KERNELS_H
@@ -109,6 +110,18 @@ typedef struct rs_filter_rays {
 #define RS_DECLARE_FILTER_BOX_(W) \
     size_t rs_filter_box_vec_w##W(const rs_filter_rays *r, const int32_t *in, size_t n, const float box[6], int32_t *out); \
     size_t rs_filter_box_omp_w##W(const rs_filter_rays *r, const int32_t *in, size_t n, const float box[6], int32_t *out);
+/* The wide-packet kernel's frustum test, exported for the tests (trace/frustum_check.c, one
+   per width): rays [0, n) (n <= 16) as one packet against a node of nc <= W children
+   (boxes[6c..6c+6): lo xyz, hi xyz). Returns 0 when the packet does not qualify for the
+   frustum path (mixed direction signs, a zero or infinite inverse direction, a tnear < 0,
+   no valid ray), -1 for bad arguments, else 1 with *kept the children the frustum keeps
+   and *met the children at least one ray meets by the ray-by-ray robust test (bits by
+   child). The frustum is conservative when met is always within kept. */
+#define RS_DECLARE_FRUSTUM_CHECK_(W) \
+    int rs_frustum_check_w##W(const rs_rays *rays, size_t n, const float *boxes, int nc, unsigned *kept, unsigned *met);
+RS_DECLARE_FRUSTUM_CHECK_(4)
+RS_DECLARE_FRUSTUM_CHECK_(8)
+RS_DECLARE_FRUSTUM_CHECK_(16)
 RS_DECLARE_FILTER_BOX_(4)
 RS_DECLARE_FILTER_BOX_(8)
 RS_DECLARE_FILTER_BOX_(16)

@@ -91,7 +91,10 @@ static int listed_kernel_names(const char *header, names *out)
             while ((isalnum((unsigned char)p[k]) || p[k] == '_') && k + 1 < sizeof tok) { tok[k] = p[k]; k++; }
             tok[k] = 0;
             char *w = strrchr(tok, 'w');
-            if (w && w > tok && w[-1] == '_' && isdigit((unsigned char)w[1]) && strncmp(tok, "rs_filter", 9) != 0)
+            /* the kernels' entry points; the tests' and the bench's helpers (rs_filter_*,
+               rs_frustum_*) are checked below */
+            if (w && w > tok && w[-1] == '_' && isdigit((unsigned char)w[1]) && strncmp(tok, "rs_filter", 9) != 0 &&
+                strncmp(tok, "rs_frustum", 10) != 0)
                 add(out, tok);
             p += k ? k : 1;
         }
@@ -150,6 +153,8 @@ int main(void)
         if (!has(&defined, s)) { absent++; diag("not defined: %s", s); }
     }
     ok(absent == 0, "libraysift.a defines all %d kernel entry points of RS_KERNEL_LIST, plain and counting", 2 * nk);
+    ok(has(&defined, "rs_frustum_check_w4") && has(&defined, "rs_frustum_check_w8") && has(&defined, "rs_frustum_check_w16"),
+       "libraysift.a defines the tests' frustum check at every width");
     if (listed_kernel_names("kernels/kernels.h", &listed) == 0) {
         int off = listed.n != nk;
         for (int i = 0; i < nk; i++) off |= !has(&listed, kernel_names[i]);

@@ -1,0 +1,136 @@
+/* The frustum of a packet of coherent rays (wide_packet.c's frustum path; the tests reach
+ * it through trace/frustum_check.c): bounds that hold for every ray of the packet, and
+ * the one W-lane test of a node's children against them. Included per width. */
+#ifndef RS_TRACE_FRUSTUM_H
+#define RS_TRACE_FRUSTUM_H
+
+#include "box_test.h"
+#include "wnode.h"
+
+/* The smallest lane (no NaN among the lanes). */
+static inline float vhmin(vfloat x)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return _mm512_reduce_min_ps((__m512)x);
+#else
+    float m = VLANE(x, 0);
+    for (int i = 1; i < RS_W; i++) m = VLANE(x, i) < m ? VLANE(x, i) : m;
+    return m;
+#endif
+}
+
+/* --- A packet of FP_RAYS coherent rays, one test per node ---------------------------------
+ *
+ * Where a packet's rays share their direction signs, have finite non-zero inverse
+ * directions and tnear >= 0, and the box test is the robust one, the packet traverses the
+ * tree as one interval of rays (Reshetov, Soupikov & Hurley 2005, multi-level ray tracing;
+ * Wald et al. 2007 and Overbeck et al. 2008 for interval and large-packet culling; Embree's
+ * coherent packet calls do the same over their wide nodes): all W children of a node are
+ * tested in one W-lane operation against bounds that hold for every ray of the packet, and
+ * only a leaf child is tested ray by ray (one operation per group of W rays) before its
+ * triangles. The bounds are conservative by monotonicity of rounding: for ray i the robust
+ * test computes the near distance fl(fl(l - o_i) * inv_i); fl(l - o_i) lies between
+ * fl(l - o_max) and fl(l - o_min), fl(x * inv) is monotonic in x for an inverse of fixed
+ * sign and in inv for x of fixed sign, so the smallest near distance of any ray is at
+ * least min(fl(x_e * inv_min), fl(x_e * inv_max)) with x_e the rounded difference to the
+ * extreme origin that the sign picks (o_max for a positive direction, o_min for a
+ * negative one); likewise the largest far distance is at most a max of two products, and
+ * the ray's own [tnear, tfar] lies within the packet's smallest tnear and largest tfar.
+ * The packet's entry is then at most every ray's entry and its exit, enlarged by the same
+ * Ize factor, at least every ray's exit: a child some ray meets is never culled. Hits come
+ * from the same leaf tests as the ray-by-ray path, so the records are the same but for the
+ * order in which equal-t triangles are met (ties). Other packets take the ray-by-ray path
+ * above, group by group. */
+enum { FP_RAYS = 16, FP_GROUPS = RS_W >= FP_RAYS ? 1 : FP_RAYS / RS_W };
+
+/* The largest lane (no NaN among the lanes). */
+static inline float vhmax(vfloat x)
+{
+    float m = VLANE(x, 0);
+    for (int i = 1; i < RS_W; i++) m = VLANE(x, i) > m ? VLANE(x, i) : m;
+    return m;
+}
+
+/* The packet's bounds, per axis a: the node plane rows of the near and far sides, the
+   origins that give the smallest near and the largest far difference, the range of the
+   inverse direction; and the segment's smallest tnear. */
+typedef struct frustum {
+    int near_row[3], far_row[3];
+    float o_near[3], o_far[3], inv_lo[3], inv_hi[3];
+    float tnear;
+} frustum;
+
+/* Sets up the frustum of the valid lanes of r[0..FP_GROUPS) (valid[g]: their bits); 0 when
+   the packet does not qualify (no valid ray, mixed signs, an infinite or zero inverse
+   direction, a tnear < 0). */
+static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f)
+{
+    const vfloat inf = vsplat(__builtin_inff()), ninf = vsplat(-__builtin_inff());
+    vfloat omin[3] = { inf, inf, inf }, omax[3] = { ninf, ninf, ninf }, ilo[3] = { inf, inf, inf };
+    vfloat ihi[3] = { ninf, ninf, ninf }, tn = inf;
+    unsigned neg[3] = { 0, 0, 0 }, pos[3] = { 0, 0, 0 }, any_valid = 0;
+    for (int g = 0; g < FP_GROUPS; g++) {
+        if (!valid[g]) continue;
+        any_valid = 1;
+        const vmask v = lanes_of(valid[g]);
+        const vfloat o[3] = { r[g].ox, r[g].oy, r[g].oz }, iv[3] = { r[g].ix, r[g].iy, r[g].iz };
+        /* every valid lane: tnear >= 0 */
+        if ((vmovemask(r[g].tnear >= 0.0f) & valid[g]) != valid[g]) return 0;
+        tn = vmin(tn, vsel(v, r[g].tnear, inf));
+        for (int a = 0; a < 3; a++) {
+            /* a finite non-zero inverse direction in every valid lane */
+            if ((vmovemask((iv[a] != 0.0f) & (vabs(iv[a]) < inf)) & valid[g]) != valid[g]) return 0;
+            neg[a] |= vmovemask(iv[a] < 0.0f) & valid[g];
+            pos[a] |= vmovemask(iv[a] > 0.0f) & valid[g];
+            omin[a] = vmin(omin[a], vsel(v, o[a], inf));
+            omax[a] = vmax(omax[a], vsel(v, o[a], ninf));
+            ilo[a] = vmin(ilo[a], vsel(v, iv[a], inf));
+            ihi[a] = vmax(ihi[a], vsel(v, iv[a], ninf));
+        }
+    }
+    if (!any_valid) return 0;
+    f->tnear = vhmin(tn);
+    for (int a = 0; a < 3; a++) {
+        if (neg[a] && pos[a]) return 0;
+        const int n = neg[a] != 0;
+        f->near_row[a] = n ? PLANE_HI_X + a : PLANE_LO_X + a;
+        f->far_row[a] = n ? PLANE_LO_X + a : PLANE_HI_X + a;
+        f->o_near[a] = n ? vhmin(omin[a]) : vhmax(omax[a]);
+        f->o_far[a] = n ? vhmax(omax[a]) : vhmin(omin[a]);
+        f->inv_lo[a] = vhmin(ilo[a]);
+        f->inv_hi[a] = vhmax(ihi[a]);
+    }
+    return 1;
+}
+
+/* The children of nd that the packet may meet (bits), with the packet's entry distance of
+   each in *tentry; tfar: the largest tfar of the packet's live rays. */
+static inline unsigned frustum_children(const frustum *f, const wnode *nd, float tfar, vfloat *tentry)
+{
+    vfloat tmin = vsplat(f->tnear), tmax = vsplat(tfar);
+    for (int a = 0; a < 3; a++) {
+        const vfloat xn = vload(nd->plane[f->near_row[a]]) - vsplat(f->o_near[a]);
+        const vfloat xf = vload(nd->plane[f->far_row[a]]) - vsplat(f->o_far[a]);
+        const vfloat lo = vsplat(f->inv_lo[a]), hi = vsplat(f->inv_hi[a]);
+        tmin = vmax(tmin, vmin(xn * lo, xn * hi));
+        tmax = vmin(tmax, vmax(xf * lo, xf * hi));
+    }
+    tmax = tmax * RS_FAR_UP; /* Ize's factor, as box_slabs applies it (every tnear >= 0) */
+    *tentry = tmin;
+    const vmask used = vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]); /* empty slots: +inf..-inf */
+    return vmovemask((tmin <= tmax) & used);
+}
+
+/* The largest tfar of the rays in bits of each group (-inf when none). */
+static inline float packet_tfar(const vfloat *tf, const unsigned *bits)
+{
+    float m = -__builtin_inff();
+    for (int g = 0; g < FP_GROUPS; g++) {
+        if (!bits[g]) continue;
+        const float x = vhmax(vsel(lanes_of(bits[g]), tf[g], vsplat(-__builtin_inff())));
+        m = x > m ? x : m;
+    }
+    return m;
+}
+
+#endif /* RS_TRACE_FRUSTUM_H */

@@ -1,0 +1,157 @@
+/* The wide-packet kernel's frustum (kernels/trace/frustum.h) is conservative: a node child
+ * that any ray of the packet meets, by the robust ray-by-ray box test, is never culled by
+ * the packet's frustum test. Checked at W = 4, 8, 16 on random coherent packets (one
+ * origin, or origins spread a little; directions in a cone) near the origin and far from
+ * it (1e4, 1e6), against boxes around points of the rays, boxes whose face passes exactly
+ * through such a point (grazing), flat and point boxes, and boxes anywhere; and the
+ * packets that must not take the frustum path (mixed signs, a zero direction component, a
+ * negative tnear) are refused. The counts of trials where the frustum kept more than the
+ * rays meet, and culled children, show the check can tell a loose test from a wrong one. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "kernels.h"
+#include "tap.h"
+
+typedef int (*frustum_fn)(const rs_rays *, size_t, const float *, int, unsigned *, unsigned *);
+
+static uint64_t rng = 0x9E3779B97F4A7C15ull;
+
+static double uniform(void) /* [0, 1) */
+{
+    rng = rng * 6364136223846793005ull + 1442695040888963407ull;
+    return (double)(rng >> 11) * 0x1p-53;
+}
+
+static float range(double lo, double hi) { return (float)(lo + (hi - lo) * uniform()); }
+
+typedef struct packet {
+    float ox[16], oy[16], oz[16], dx[16], dy[16], dz[16], tn[16], tf[16];
+} packet;
+
+static rs_rays view(packet *p) { return (rs_rays){ p->ox, p->oy, p->oz, p->dx, p->dy, p->dz, p->tn, p->tf }; }
+
+/* A coherent packet of n rays at distance scale from the origin. */
+static void make_packet(packet *p, int n, double scale, int spread_origins)
+{
+    const float c[3] = { range(-scale, scale), range(-scale, scale), range(-scale, scale) };
+    float d0[3];
+    for (int a = 0; a < 3; a++) {
+        d0[a] = range(0.05, 1.0);
+        if (uniform() < 0.5) d0[a] = -d0[a];
+    }
+    for (int i = 0; i < n; i++) {
+        const double r = spread_origins ? 0.01 * (scale > 1 ? scale : 1) : 0.0;
+        p->ox[i] = c[0] + range(-r, r);
+        p->oy[i] = c[1] + range(-r, r);
+        p->oz[i] = c[2] + range(-r, r);
+        p->dx[i] = d0[0] * range(0.9, 1.1);
+        p->dy[i] = d0[1] * range(0.9, 1.1);
+        p->dz[i] = d0[2] * range(0.9, 1.1);
+        p->tn[i] = uniform() < 0.8 ? 0.0f : range(0, 1);
+        p->tf[i] = uniform() < 0.7 ? INFINITY : range(1, 50) * (float)(scale > 1 ? scale : 1);
+    }
+}
+
+/* Boxes for one trial: around a float point of a ray, with a face through it, flat,
+   a point, or anywhere near the packet. */
+static void make_boxes(const packet *p, int n, double scale, float *boxes, int nc)
+{
+    for (int c = 0; c < nc; c++) {
+        const int i = (int)(uniform() * n);
+        const float t = range(0, 20) * (float)(scale > 1 ? scale * 0.01 : 1);
+        const float q[3] = { p->ox[i] + t * p->dx[i], p->oy[i] + t * p->dy[i], p->oz[i] + t * p->dz[i] };
+        const int kind = (int)(uniform() * 5);
+        for (int a = 0; a < 3; a++) {
+            const float h = range(0, 2) * (float)(scale > 1 ? scale * 1e-3 : 1);
+            float lo = q[a] - h, hi = q[a] + h;
+            if (kind == 1 && a == c % 3) { /* a face exactly through the point: grazing */
+                if (uniform() < 0.5) lo = q[a];
+                else hi = q[a];
+            } else if (kind == 2 && a == c % 3) { /* flat */
+                lo = hi = q[a];
+            } else if (kind == 3) { /* a point of the ray */
+                lo = hi = q[a];
+            } else if (kind == 4) { /* anywhere near */
+                const float m = q[a] + range(-5, 5) * (float)(scale > 1 ? scale * 0.01 : 1);
+                lo = m - h;
+                hi = m + h;
+            }
+            boxes[6 * c + a] = lo;
+            boxes[6 * c + 3 + a] = hi;
+        }
+    }
+}
+
+static void conservative(int wi)
+{
+    const frustum_fn fns[3] = { rs_frustum_check_w4, rs_frustum_check_w8, rs_frustum_check_w16 };
+    const int widths[3] = { 4, 8, 16 };
+    const double scales[3] = { 1.0, 1e4, 1e6 };
+    const int W = widths[wi];
+    size_t trials = 0, qualified = 0, met_some = 0, loose = 0, culled = 0, wrong = 0;
+    for (int si = 0; si < 3; si++)
+        for (int k = 0; k < 4000; k++) {
+            packet p;
+            const int n = k % 5 == 0 ? 1 + (int)(uniform() * 16) : 16;
+            make_packet(&p, n, scales[si], k % 2);
+            float boxes[16 * 6];
+            make_boxes(&p, n, scales[si], boxes, W);
+            rs_rays r = view(&p);
+            unsigned kept = 0, met = 0;
+            const int q = fns[wi](&r, (size_t)n, boxes, W, &kept, &met);
+            trials++;
+            if (q != 1) continue;
+            qualified++;
+            met_some += met != 0;
+            loose += kept != met;
+            culled += kept != (W == 32 ? ~0u : (1u << W) - 1u);
+            if ((met & ~kept) != 0 && wrong++ < 5)
+                diag("W=%d scale %g: children met %#x, kept %#x", W, scales[si], met, kept);
+        }
+    ok(wrong == 0, "W=%d: the frustum never culls a child a ray meets (%zu packets, %zu took the frustum, %zu met "
+                   "some child; %zu kept more than met, %zu culled some: %zu wrong)",
+       W, trials, qualified, met_some, loose, culled, wrong);
+    ok(qualified > trials / 2 && met_some > qualified / 4 && culled > qualified / 10,
+       "W=%d: the trials exercise it (most packets qualify, many meet a child, many culled)", W);
+
+    /* packets the frustum path must refuse */
+    packet p;
+    make_packet(&p, 16, 1.0, 0);
+    float boxes[16 * 6];
+    make_boxes(&p, 16, 1.0, boxes, W);
+    unsigned kept, met;
+    rs_rays r = view(&p);
+    packet m = p;
+    m.dx[5] = -m.dx[5];
+    r = view(&m);
+    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: mixed direction signs: not a frustum", W);
+    m = p;
+    m.dy[3] = 0.0f;
+    r = view(&m);
+    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: a zero direction component: not a frustum", W);
+    m = p;
+    m.tn[7] = -1.0f;
+    r = view(&m);
+    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: a negative tnear: not a frustum", W);
+    r = view(&p);
+    ok(fns[wi](&r, 17, boxes, W, &kept, &met) == -1 && fns[wi](&r, 16, boxes, W + 1, &kept, &met) == -1,
+       "W=%d: more than 16 rays or W children: refused", W);
+    /* a ray exactly along a box's edge line: its corner points are on the ray */
+    packet e;
+    make_packet(&e, 1, 1.0, 0);
+    const float t0 = 3.0f;
+    const float a[3] = { e.ox[0] + t0 * e.dx[0], e.oy[0] + t0 * e.dy[0], e.oz[0] + t0 * e.dz[0] };
+    float one[6] = { a[0], a[1], a[2], a[0], a[1], a[2] };
+    r = view(&e);
+    const int q = fns[wi](&r, 1, one, 1, &kept, &met);
+    ok(q == 1 && (met & ~kept) == 0, "W=%d: a point box on the ray: met %#x, kept %#x", W, met, kept);
+}
+
+int main(void)
+{
+    for (int wi = 0; wi < 3; wi++) conservative(wi);
+    return tap_done();
+}
