@@ -22,6 +22,14 @@
 #include "wnode.h"
 #include "frustum.h"
 
+/* Child c's box sides for rays that share their direction signs, in every lane: plane[]
+   gives the node rows of the near x, far x, near y, far y, near z, far z sides. */
+static inline box_sides child_sides(const wnode *nd, int c, const int *plane)
+{
+    return (box_sides){ vsplat(nd->plane[plane[0]][c]), vsplat(nd->plane[plane[1]][c]), vsplat(nd->plane[plane[2]][c]),
+                        vsplat(nd->plane[plane[3]][c]), vsplat(nd->plane[plane[4]][c]), vsplat(nd->plane[plane[5]][c]) };
+}
+
 typedef struct wpframe {
     uint32_t child, count; /* inner node (count 0) or leaf triangles */
     float t;               /* smallest entry distance of the rays in mask */
@@ -68,10 +76,7 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 const box_ray br = box_ray_of(&r, tf);
                 const box_mode mode = { robust, nonneg };
                 if (uniform) {
-                    const box_sides p = { vsplat(nd->plane[plane[0]][c]), vsplat(nd->plane[plane[1]][c]),
-                                          vsplat(nd->plane[plane[2]][c]), vsplat(nd->plane[plane[3]][c]),
-                                          vsplat(nd->plane[plane[4]][c]), vsplat(nd->plane[plane[5]][c]) };
-                    box_slabs(&br, p, mode, &te, &tx);
+                    box_slabs(&br, child_sides(nd, c, plane), mode, &te, &tx);
                 } else {
                     const box_bounds b = { vsplat(nd->plane[PLANE_LO_X][c]), vsplat(nd->plane[PLANE_LO_Y][c]),
                                            vsplat(nd->plane[PLANE_LO_Z][c]), vsplat(nd->plane[PLANE_HI_X][c]),
@@ -150,9 +155,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
             hit &= hit - 1;
             fpframe e = { nd->child[c], nd->count[c], VLANE(te, c), { 0 } };
             if (e.count > 0) { /* a leaf: its rays one by one (one operation per group) */
-                const box_sides p = { vsplat(nd->plane[plane[0]][c]), vsplat(nd->plane[plane[1]][c]),
-                                      vsplat(nd->plane[plane[2]][c]), vsplat(nd->plane[plane[3]][c]),
-                                      vsplat(nd->plane[plane[4]][c]), vsplat(nd->plane[plane[5]][c]) };
+                const box_sides p = child_sides(nd, c, plane);
                 unsigned some = 0;
                 for (int g = 0; g < FP_GROUPS; g++) {
                     if (!live[g]) continue;
