@@ -263,7 +263,7 @@ int load(const std::string &name, const std::string &text, const std::string *di
         std::snprintf(err, errlen, "%s: scene too large: more than 2^31-1 triangles or 2^32-2 vertices", name.c_str());
         return -1;
     }
-    if (nt == 0) {
+    if (nt == 0 || nv == 0) { /* lenient: faces may remain that index no vertex at all */
         std::snprintf(err, errlen, "%s: no triangles%s", name.c_str(), c.skipped.empty() ? "" : " (all skipped)");
         scene_data_free(out);
         return -1;

@@ -89,6 +89,7 @@ static void broken(void)
         { "no_material.obj", "mtllib two.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl green\nf 1 2 3\n", ":5: usemtl green", 1 },
         { "empty.obj", "# nothing\n", "no triangles", 0 },
         { "only_lines.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n", "no triangles", 0 },
+        { "no_vertices.obj", "f 1 2 3\nf 1 2 3\n", ":1: face vertex '1'", 0 }, /* fuzz_obj found: lenient kept them */
     };
     for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
         char path[512];
