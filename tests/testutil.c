@@ -113,6 +113,13 @@ static long info_count(const char *text, const char *label)
     return p ? strtol(p + strlen(label), NULL, 10) : -1;
 }
 
+/* err's newlines made spaces (for a TAP line). */
+static void one_line(char *err)
+{
+    for (char *c = err; *c; c++)
+        if (*c == '\n') *c = ' ';
+}
+
 /* One line of stderr (a final newline at most) that names the file; the newlines of err
    are then made spaces (for the TAP line). */
 static int one_line_naming(char *err, const char *file)
@@ -121,8 +128,7 @@ static int one_line_naming(char *err, const char *file)
     base = base ? base + 1 : file;
     const char *nl = strchr(err, '\n');
     const int one = err[0] && (!nl || !nl[1]) && strstr(err, base) != NULL;
-    for (char *c = err; *c; c++)
-        if (*c == '\n') *c = ' ';
+    one_line(err);
     return one;
 }
 
@@ -163,8 +169,7 @@ void tu_cli_scene(const char *file_in, long want_strict, long want_lenient)
         }
         const long total = info_count(text, "\ntriangles:"), in_bvh = info_count(text, "in the BVH:");
         const int quiet = !err[0];
-        for (char *c = err; *c; c++)
-            if (*c == '\n') *c = ' ';
+        one_line(err);
         ok(rc == 0 && in_bvh == want && (lenient || total == want) && (!lenient || quiet),
            "raysift info%s %s: %ld triangles (printed %ld, %ld in the BVH%s%s)", mode, base, want, total, in_bvh,
            err[0] && lenient ? "; stderr not quiet: " : "", lenient ? err : "");
@@ -177,8 +182,7 @@ void tu_cli_scene(const char *file_in, long want_strict, long want_lenient)
         char e[1024];
         const int read = rc == 0 && hitfile_read(hits, &h, &n, e, sizeof e) == 0;
         for (size_t i = 0; read && i < n; i++) hit += h[i].prim != RS_INVALID;
-        for (char *c = err; *c; c++)
-            if (*c == '\n') *c = ' ';
+        one_line(err);
         free(h);
         ok(read && n == 2000 && hit > 0, "raysift rays + trace%s %s: 2000 records, %zu hits (%d: %s)", mode, base, hit, rc, err);
     }
