@@ -26,7 +26,7 @@
 extern "C" {
 #endif
 
-#define RAYSIFT_VERSION "0.2.0"
+#define RAYSIFT_VERSION "0.3.0"
 
 /* Marks the library's exported functions: the library is built with hidden visibility,
    so its shared object exports these and nothing else. */
@@ -296,6 +296,37 @@ typedef enum rs_query {
 RS_API rs_status rs_trace_arrays(const rs_scene *scene, const rs_ray_arrays *rays, size_t n, rs_query query,
                                  size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
                                  const rs_options *opt);
+
+/* Every hit of a call, packed: no per-ray slots to size beforehand. Since 0.3. */
+typedef struct rs_hit_list {
+    rs_hit *hits; /* size records, ray-major (ray 0's first), each ray's sorted as in
+                     rs_trace_all; allocated by the library (rs_hit_list_free) */
+    size_t size;  /* the sum over the rays of min(counts[i], max_hits) */
+} rs_hit_list;
+
+/* rs_trace_all without a per-ray capacity: ray i's nearest min(counts[i], max_hits) hits
+   (max_hits SIZE_MAX: all of them), in rs_trace_all's order, packed one ray after another
+   into out->hits, which the library allocates (NULL when out->size is 0); counts[i] is ray
+   i's total, as in rs_trace_all, so ray i's records start at the sum of min(counts[j],
+   max_hits) over j < i. The same records as rs_trace_all with max_hits slots per ray, bit
+   for bit; the same flags and options. Workspace: per thread, 16 slots per ray of a
+   1,024-ray chunk (a ray with more hits is walked once more, alone, with room for all),
+   and the kept records, held per thread until they are gathered into out->hits (the
+   records twice at the peak). Thread-safe. On any error out is {NULL, 0} and nothing is
+   held; errors as rs_trace_all's (RS_ERR_ARGUMENT also for a NULL out or counts, and for
+   max_hits 0: use rs_count_crossings), RS_ERR_NO_MEMORY when the records or the
+   workspace cannot be had. */
+RS_API rs_status rs_trace_all_list(const rs_scene *scene, const rs_rays *rays, size_t n, size_t max_hits,
+                                   uint32_t *counts, unsigned flags, const rs_options *opt, rs_hit_list *out);
+
+/* The same on rays read from rs_ray_arrays in place (as rs_trace_arrays reads them: the
+   same records as rs_trace_all_list on the SoA rays, float64 rounded to float first). */
+RS_API rs_status rs_trace_all_list_arrays(const rs_scene *scene, const rs_ray_arrays *rays, size_t n,
+                                          size_t max_hits, uint32_t *counts, unsigned flags,
+                                          const rs_options *opt, rs_hit_list *out);
+
+/* Frees what a list holds and sets it to {NULL, 0}; NULL, or an empty list: nothing. */
+RS_API void rs_hit_list_free(rs_hit_list *list);
 
 /* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
    hold yet (the wide tree of the width, for the wide kernels), which the first such trace

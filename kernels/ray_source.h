@@ -8,6 +8,7 @@
 #define RS_RAY_SOURCE_H
 
 #include <stddef.h>
+#include <stdlib.h>
 
 #include "raysift.h"
 
@@ -62,6 +63,39 @@ static inline void source_transpose(const rs_ray_arrays *r, size_t b, size_t m, 
     else
         for (size_t i = 0; i < m; i++) a[7][i] = tf0;
     *out = (rs_rays){ a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7] };
+}
+
+/* 1 when every array of r is there. */
+static inline int rays_ok(const rs_rays *r)
+{
+    return r && r->org_x && r->org_y && r->org_z && r->dir_x && r->dir_y && r->dir_z && r->tnear && r->tfar;
+}
+
+/* 1 when the rays of src can be read. */
+static inline int source_ok(const ray_source *src)
+{
+    if (src->soa) return rays_ok(src->soa);
+    return src->arrays->org && src->arrays->dir;
+}
+
+/* Workspace for a source's chunks: none for SoA rays, else one chunk's SoA arrays per
+   thread (ray_source.h). 0, or -1 when out of memory. */
+static inline int source_buffers(const ray_source *src, size_t chunk, size_t threads, float **buf)
+{
+    *buf = NULL;
+    if (src->soa) return 0;
+    *buf = malloc(chunk * threads * RS_SOURCE_FLOATS_PER_RAY * sizeof(float));
+    return *buf ? 0 : -1;
+}
+
+/* Rays [b, e) of src as SoA arrays: src's own, where ray b is *first = b, or the chunk
+   transposed into buf (*tmp), where it is *first = 0. */
+static inline const rs_rays *source_chunk(const ray_source *src, size_t b, size_t e, float *buf, rs_rays *tmp, size_t *first)
+{
+    if (src->soa) { *first = b; return src->soa; }
+    source_transpose(src->arrays, b, e - b, buf, tmp);
+    *first = 0;
+    return tmp;
 }
 
 #endif /* RS_RAY_SOURCE_H */

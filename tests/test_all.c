@@ -14,6 +14,7 @@
  *   - the walk over the wide tree (wide kernels, the default) at W = 4, 8, 16 gives the
  *     records of the walk over the binary tree (the other kernels), bit for bit, with each
  *     test, on the random and on the adversarial rays;
+ *   - rs_trace_all_list and its arrays form give rs_trace_all's records, packed;
  *   - bad arguments are refused. */
 #include <math.h>
 #include <stdio.h>
@@ -92,6 +93,113 @@ static void check_walks(const char *name, const rs_scene *s, const rs_rays *r, s
     free(want); free(got); free(wc); free(gc);
 }
 
+/* rs_trace_all_list (and its arrays form, float64 AoS) = rs_trace_all with room for every
+   hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary
+   and the wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (rays with more
+   hits than the first walk's 16 slots take the second walk). */
+static void check_list(const char *name, const rs_scene *s, const rs_rays *r, size_t n)
+{
+    uint32_t *want_c = malloc(n * sizeof *want_c), *got_c = malloc(n * sizeof *got_c);
+    double *aos = malloc(n * 6 * sizeof *aos);
+    for (size_t i = 0; i < n; i++) {
+        const double v[6] = { r->org_x[i], r->org_y[i], r->org_z[i], r->dir_x[i], r->dir_y[i], r->dir_z[i] };
+        memcpy(aos + 6 * i, v, sizeof v);
+    }
+    float tn[1] = { r->tnear[0] }, tf[1] = { r->tfar[0] };
+    int uniform = 1;
+    for (size_t i = 0; i < n; i++) uniform &= r->tnear[i] == tn[0] && r->tfar[i] == tf[0];
+    const rs_ray_arrays ra = { RS_REAL_FLOAT64, aos, aos + 3, 6 * sizeof(double), 6 * sizeof(double), NULL, NULL, 0, 0 };
+    int bad = 0, runs = 0, second = 0;
+    size_t max_count = 0;
+    for (int test = 0; test < 3; test++) {
+        const unsigned flags = test == 1 ? RS_ALL_EXACTLY_ONCE : 0;
+        for (int kernel = 0; kernel < 2; kernel++) {
+            for (unsigned threads = 1; threads <= 2; threads++) {
+                rs_options o;
+                rs_options_default(&o);
+                o.threads = threads;
+                o.isect = test == 2 ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
+                o.kernel = kernel ? RS_KERNEL_WIDE : RS_KERNEL_STREAM;
+                bad += rs_count_crossings(s, r, n, want_c, flags, &o) != RS_OK;
+                size_t cap = 1;
+                for (size_t i = 0; i < n; i++) cap = want_c[i] > cap ? want_c[i] : cap;
+                max_count = cap > max_count ? cap : max_count;
+                for (size_t i = 0; i < n; i++) second += want_c[i] > 16;
+                rs_hit *want = malloc(n * cap * sizeof *want);
+                bad += rs_trace_all(s, r, n, cap, want, want_c, flags, &o) != RS_OK;
+                const size_t mhs[5] = { 1, 5, 16, 17, SIZE_MAX };
+                for (int k = 0; k < 5; k++) {
+                    for (int form = 0; form < 2; form++) {
+                        if (form == 1 && !uniform) continue;
+                        rs_hit_list l = { (rs_hit *)1, 7 };
+                        memset(got_c, 0xab, n * sizeof *got_c);
+                        const rs_status st = form ? rs_trace_all_list_arrays(s, &ra, n, mhs[k], got_c, flags, &o, &l)
+                                                  : rs_trace_all_list(s, r, n, mhs[k], got_c, flags, &o, &l);
+                        int wrong = st != RS_OK || memcmp(want_c, got_c, n * sizeof *got_c) != 0;
+                        size_t at = 0;
+                        for (size_t i = 0; !wrong && i < n; i++) {
+                            const size_t keep = want_c[i] < mhs[k] ? want_c[i] : mhs[k];
+                            wrong |= at + keep > l.size || (keep && memcmp(l.hits + at, want + i * cap, keep * sizeof(rs_hit)));
+                            at += keep;
+                        }
+                        wrong |= at != l.size || (l.size == 0) != (l.hits == NULL);
+                        bad += wrong;
+                        runs++;
+                        rs_hit_list_free(&l);
+                        bad += l.hits != NULL || l.size != 0;
+                    }
+                }
+                free(want);
+            }
+        }
+    }
+    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed (plain, exactly once, MT; binary and wide walks; "
+       "1, 2 threads; max_hits 1, 5, 16, 17, all: %d of %d differ; up to %zu hits a ray, %d rays over 16)",
+       name, uniform ? " and float64 AoS" : "", bad, runs, max_count, second);
+    free(want_c); free(got_c); free(aos);
+}
+
+/* A stack of `layers` unit squares (two triangles each) at z = 0, 1, ...: rays along z
+   through it have up to `layers` hits, more than the list's first walk holds. */
+static void check_list_layers(int layers)
+{
+    float *pos = malloc((size_t)layers * 12 * sizeof *pos);
+    uint32_t *idx = malloc((size_t)layers * 6 * sizeof *idx);
+    for (int l = 0; l < layers; l++) {
+        const float q[12] = { 0, 0, (float)l, 1, 0, (float)l, 1, 1, (float)l, 0, 1, (float)l };
+        memcpy(pos + 12 * l, q, sizeof q);
+        const uint32_t b = 4u * (uint32_t)l, t[6] = { b, b + 1, b + 2, b, b + 2, b + 3 };
+        memcpy(idx + 6 * l, t, sizeof t);
+    }
+    rs_mesh m = { pos, (size_t)layers * 4, idx, (size_t)layers * 2 };
+    rs_scene *s = NULL;
+    if (rs_scene_create(&m, NULL, &s) != RS_OK) { ok(0, "layers: scene"); free(pos); free(idx); return; }
+    enum { N = 3000 };
+    float *a = malloc(8 * N * sizeof *a);
+    uint64_t x = 88172645463325252ull;
+    for (size_t i = 0; i < N; i++) {
+        float v[8];
+        for (int k = 0; k < 6; k++) {
+            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            v[k] = (float)((double)(x >> 11) / 9007199254740992.0);
+        }
+        /* from below the stack, up through it, slightly tilted; some along an edge */
+        v[0] = i % 7 == 0 ? 0.5f : v[0]; v[1] = i % 7 == 0 ? 0.5f : v[1]; v[2] = -1.0f;
+        v[3] = (v[3] - 0.5f) * 0.01f; v[4] = (v[4] - 0.5f) * 0.01f; v[5] = 1.0f;
+        if (i % 7 == 0) v[3] = v[4] = 0.0f;
+        v[6] = 0.0f; v[7] = INFINITY;
+        for (int k = 0; k < 8; k++) a[(size_t)k * N + i] = v[k];
+    }
+    const rs_rays r = { a, a + N, a + 2 * N, a + 3 * N, a + 4 * N, a + 5 * N, a + 6 * N, a + 7 * N };
+    char name[64];
+    snprintf(name, sizeof name, "stack of %d squares", layers);
+    check_list(name, s, &r, N);
+    free(a);
+    rs_scene_destroy(s);
+    free(pos);
+    free(idx);
+}
+
 static void check_against_brute(const char *spec, size_t nrays)
 {
     scene_data sd;
@@ -108,6 +216,7 @@ static void check_against_brute(const char *spec, size_t nrays)
     rs_options_default(&o);
     o.threads = 2;
     check_walks(spec, s, &r, rb.count);
+    check_list(spec, s, &r, rb.count);
     ok(rs_trace_all(s, &r, rb.count, cap, h, cnt, 0, &o) == RS_OK, "%s: rs_trace_all runs", spec);
     ok(rs_trace_all(s, &r, rb.count, 2, h2, cnt2, 0, &o) == RS_OK && rs_count_crossings(s, &r, rb.count, cnt3, 0, &o) == RS_OK,
        "%s: with 2 slots per ray, and counts only", spec);
@@ -336,6 +445,7 @@ int main(void)
 {
     check_against_brute("soup:3000:3", tu_fast() ? 200 : 600);
     check_against_brute("sphere:24", tu_fast() ? 300 : 1500);
+    check_list_layers(40);
 
     const double offs[3] = { 0.0, 1e4, 1e6 };
     for (int i = 0; i < 3; i++) {
@@ -407,6 +517,28 @@ int main(void)
     ok(rs_trace_all(s, &r, 1, 4, h, &c, 0, &mt) == RS_OK, "rs_trace_all: Moller-Trumbore without the rule runs");
     ok(rs_trace_all(s, &r, SIZE_MAX / 2, 4, h, &c, 0, NULL) == RS_ERR_ARGUMENT, "rs_trace_all: n * max_hits overflowing refused");
     ok(rs_trace_all(s, &r, 0, 4, NULL, NULL, 0, NULL) == RS_OK, "rs_trace_all: no rays, nothing needed");
+    {
+        rs_hit_list l = { h, 3 };
+        int refused = rs_trace_all_list(s, &r, 1, 0, &c, 0, NULL, &l) == RS_ERR_ARGUMENT && !l.hits && !l.size;
+        l = (rs_hit_list){ h, 3 };
+        refused &= rs_trace_all_list(s, &r, 1, 4, NULL, 0, NULL, &l) == RS_ERR_ARGUMENT && !l.hits && !l.size;
+        l = (rs_hit_list){ h, 3 };
+        refused &= rs_trace_all_list(s, NULL, 1, 4, &c, 0, NULL, &l) == RS_ERR_ARGUMENT && !l.hits && !l.size;
+        l = (rs_hit_list){ h, 3 };
+        refused &= rs_trace_all_list(s, &r, 1, 4, &c, 8, NULL, &l) == RS_ERR_ARGUMENT && !l.hits && !l.size;
+        l = (rs_hit_list){ h, 3 };
+        refused &= rs_trace_all_list(s, &r, 1, 4, &c, RS_ALL_EXACTLY_ONCE, &mt, &l) == RS_ERR_ARGUMENT && !l.hits;
+        refused &= rs_trace_all_list(s, &r, 1, 4, &c, 0, NULL, NULL) == RS_ERR_ARGUMENT;
+        refused &= rs_trace_all_list(NULL, &r, 1, 4, &c, 0, NULL, &l) == RS_ERR_ARGUMENT;
+        const rs_ray_arrays bad_type = { (rs_real)5, &z, &one, 0, 0, NULL, NULL, 0, 0 };
+        l = (rs_hit_list){ h, 3 };
+        refused &= rs_trace_all_list_arrays(s, &bad_type, 1, 4, &c, 0, NULL, &l) == RS_ERR_ARGUMENT && !l.hits;
+        ok(refused, "rs_trace_all_list: max_hits 0, NULL counts, rays, scene or out, unknown flags or type, MT with the rule refused; out left empty");
+        ok(rs_trace_all_list(s, &r, 0, 4, NULL, 0, NULL, &l) == RS_OK && !l.hits && l.size == 0,
+           "rs_trace_all_list: no rays, an empty list");
+        rs_hit_list_free(NULL);
+        rs_hit_list_free(&l);
+    }
     ok(rs_points_inside(s, NULL, 1, (uint8_t *)&c, NULL) == RS_ERR_ARGUMENT, "rs_points_inside: NULL points refused");
     float nanp[3] = { NAN, 0, 0 };
     uint8_t in = 7;

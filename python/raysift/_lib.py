@@ -52,6 +52,10 @@ class RayArrays(ctypes.Structure):
                 ("tnear_stride", ctypes.c_ssize_t), ("tfar_stride", ctypes.c_ssize_t)]
 
 
+class HitList(ctypes.Structure):
+    _fields_ = [("hits", c_void_p), ("size", c_size_t)]
+
+
 # rs_hit: the 16 bytes of an RSHITS01 record
 HIT_DTYPE = np.dtype([("t", "<f4"), ("u", "<f4"), ("v", "<f4"), ("prim", "<u4")])
 
@@ -80,6 +84,9 @@ def _load() -> ctypes.CDLL:
         "rs_scene_prepare": (c_int, [c_void_p, POINTER(Options)]),
         "rs_trace_arrays": (c_int, [c_void_p, POINTER(RayArrays), c_size_t, c_int, c_size_t, c_void_p,
                                     POINTER(c_uint32), c_uint, POINTER(Options)]),
+        "rs_trace_all_list_arrays": (c_int, [c_void_p, POINTER(RayArrays), c_size_t, c_size_t, POINTER(c_uint32),
+                                             c_uint, POINTER(Options), POINTER(HitList)]),
+        "rs_hit_list_free": (None, [POINTER(HitList)]),
         "rs_points_inside": (c_int, [c_void_p, POINTER(c_float), c_size_t, POINTER(c_uint8), POINTER(Options)]),
     }
     for name, (res, args) in sig.items():

@@ -106,12 +106,6 @@ class _Rays:
             o.ctypes.data, d.ctypes.data, o.strides[0] if o.ndim == 2 else 0, d.strides[0] if d.ndim == 2 else 0,
             tn.ctypes.data, tf.ctypes.data, sn, sf)
 
-    def subset(self, index: np.ndarray) -> "_Rays":
-        """The rays at index (a copy of just those)."""
-        o, d, tn, tf = self.keep
-        pick = (lambda a, s: a[index] if s else a)
-        return _Rays(pick(o, o.ndim == 2), pick(d, d.ndim == 2), pick(tn, tn.shape[0] > 1), pick(tf, tf.shape[0] > 1))
-
 
 class Scene:
     """A triangle mesh and its bounding volume hierarchy, ready to trace.
@@ -228,17 +222,32 @@ class Scene:
         faces count; a triangle is listed at most once per ray."""
         rays = _Rays(origins, directions, tnear, tfar)
         flags = self._all_flags(exactly_once, options)
-        if max_hits is not None:
-            max_hits = _count(max_hits, "max_hits", minimum=0)
-        parts = []
-        for b in range(0, rays.n, _ALL_BATCH):
-            index = np.arange(b, min(b + _ALL_BATCH, rays.n))
-            sub = rays if rays.n <= _ALL_BATCH else rays.subset(index)
-            parts.append(self._all_batch(sub, index, max_hits, flags, options))
-        if not parts:
+        cap = _SIZE_MAX if max_hits is None else min(_count(max_hits, "max_hits", minimum=0), _SIZE_MAX)
+        if cap == 0 or rays.n == 0:
             e = np.zeros(0, np.float32)
             return AllHits(np.zeros(0, np.int64), e, np.zeros(0, np.int64), e.copy(), e.copy())
-        return AllHits(*(np.concatenate([p[k] for p in parts]) for k in range(5)))
+        counts = np.zeros(rays.n, np.uint32)
+        o = _options(options)
+        packed = _lib.HitList()
+        # the library packs the kept records ray-major (rs_trace_all_list_arrays); they are
+        # split into columns here and the library's copy freed
+        _lib.check(lib.rs_trace_all_list_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, cap,
+                                                counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)), flags,
+                                                ctypes.byref(o), ctypes.byref(packed)), "all hits")
+        try:
+            if packed.size:
+                rec = np.frombuffer((ctypes.c_float * (4 * packed.size)).from_address(packed.hits),
+                                    np.float32).reshape(packed.size, 4)
+                t, u, v = rec[:, 0].copy(), rec[:, 1].copy(), rec[:, 2].copy()
+                prim = rec[:, 3].view(np.uint32).astype(np.int64)
+            else:
+                t, u, v = (np.zeros(0, np.float32) for _ in range(3))
+                prim = np.zeros(0, np.int64)
+        finally:
+            lib.rs_hit_list_free(ctypes.byref(packed))
+        kept = np.minimum(counts, cap) if max_hits is not None else counts
+        ray = np.repeat(np.arange(rays.n, dtype=np.int64), kept.astype(np.int64))
+        return AllHits(ray, t, prim, u, v)
 
     def count_crossings(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
                         tfar: ArrayLike = math.inf, *, exactly_once: bool = True,
@@ -298,40 +307,9 @@ class Scene:
                              "for Moller-Trumbore)")
         return _lib.RS_ALL_EXACTLY_ONCE if exactly_once else 0
 
-    def _all_batch(self, rays: _Rays, index: np.ndarray, max_hits: Optional[int], flags: int,
-                   options: dict[str, Any]) -> tuple[np.ndarray, ...]:
-        """The hits of one batch of rays (index: their numbers in the call), ray-major."""
-        n = rays.n
-        cap = max_hits if max_hits is not None else _ALL_FIRST_CAP
-        counts = np.zeros(n, np.uint32)
-        # the records as (n, cap, 4) float32 (t, u, v, prim's bits): plain arrays index fast
-        h = np.empty((n, cap, 4), np.float32) if cap else None
-        self._trace_all(rays, cap, h, counts, flags, options)
-        kept = np.minimum(counts, cap).astype(np.int64)
-        need = counts.astype(np.int64) if max_hits is None else kept
-        # the kept slots, ray-major (boolean indexing keeps row order)
-        out = h[np.arange(cap)[None, :] < kept[:, None]] if cap else np.zeros((0, 4), np.float32)
-        if max_hits is None:
-            # rays with more hits than the first pass kept: once more with room for all,
-            # their further hits inserted after their first cap
-            more = np.nonzero(counts > cap)[0]
-            if more.size:
-                cap2 = int(counts[more].max())
-                h2 = np.empty((more.size, cap2, 4), np.float32)
-                c2 = np.zeros(more.size, np.uint32)
-                self._trace_all(rays.subset(more), cap2, h2, c2, flags, options)
-                extra = h2[:, cap:][np.arange(cap, cap2)[None, :] < c2.astype(np.int64)[:, None]]
-                at = np.repeat(np.cumsum(kept)[more], c2.astype(np.int64) - cap)
-                out = np.insert(out, at, extra, axis=0)
-        ray = np.repeat(index.astype(np.int64), need)
-        prim = out[:, 3].view(np.uint32).astype(np.int64)
-        return ray, out[:, 0].copy(), prim, out[:, 1].copy(), out[:, 2].copy()
 
-
-# intersect_all: rays per batch (bounds the slots' memory), and the slots per ray of the
-# first pass (rays with more hits are traced once more with room for all of theirs)
-_ALL_BATCH = 1 << 18
-_ALL_FIRST_CAP = 8
+# intersect_all with max_hits=None: every hit of every ray (SIZE_MAX to the library)
+_SIZE_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_size_t)) - 1
 
 
 def _count(x: Any, name: str, minimum: int = 1) -> int:

@@ -1,0 +1,312 @@
+/* The public entry points for every hit along the rays (closest and any hit: api.c):
+ * rs_trace_all (caller-sized slots per ray), rs_trace_all_list (packed, sized by the
+ * library), rs_count_crossings and rs_points_inside. Each splits the rays into chunks of
+ * 1,024 that the threads take dynamically and runs one all-hits walk on each
+ * (trace/all.c over the binary tree, trace/all_wide.c over a wide tree: the same records). */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#else
+static int omp_get_thread_num(void) { return 0; }
+#endif
+
+#include "api.h"
+
+/* Which all-hits walk runs: over the wide tree of a width (wide != NULL), else over the
+   binary tree; the same records either way (trace/all_wide.c). */
+typedef struct all_walk {
+    const rs_node *nodes;
+    const rs_wbvh *wide;
+    unsigned width;
+    int robust, mt, once;
+} all_walk;
+
+static void all_run(const all_walk *w, const rs_scene *s, const rs_rays *r, size_t b, size_t e, size_t max_hits,
+                    rs_hit *hits, uint32_t *counts)
+{
+    if (!w->wide) { rs_all_hits_w1(s, w->nodes, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once); return; }
+    void (*fn)(const rs_scene *, const rs_wbvh *, const rs_rays *, size_t, size_t, size_t, rs_hit *, uint32_t *, int,
+               int, int) = w->width == 4 ? rs_all_hits_wide_w4 : w->width == 8 ? rs_all_hits_wide_w8 : rs_all_hits_wide_w16;
+    fn(s, w->wide, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once);
+}
+
+/* The all-hits walk on rays [b, e) of src (their records at hits + b * max_hits). */
+static void all_chunk(const all_walk *w, const rs_scene *s, const ray_source *src, size_t b, size_t e,
+                      size_t max_hits, rs_hit *hits, uint32_t *counts, float *buf)
+{
+    rs_rays tmp;
+    size_t f;
+    const rs_rays *r = source_chunk(src, b, e, buf, &tmp, &f);
+    all_run(w, s, r, f, f + (e - b), max_hits, hits ? hits + (b - f) * max_hits : NULL, counts + b - f);
+}
+
+/* The options and flags of an all-hits call into the walk *w and the resolved options *o,
+   with the walk's tree (built now if this is its first use: the wide kernels' over their
+   tree, the others' over the binary tree). */
+static rs_status all_setup(const rs_scene *s, size_t n, unsigned flags, const rs_options *opt, all_walk *w,
+                           rs_options *o)
+{
+    rs_status st = rs_options_resolve(opt, o);
+    if (st != RS_OK) return st;
+    const int once = (flags & RS_ALL_EXACTLY_ONCE) != 0, mt = o->isect == RS_ISECT_MOLLER_TRUMBORE;
+    if ((flags & ~RS_ALL_EXACTLY_ONCE) || (once && mt)) return RS_ERR_ARGUMENT;
+    *w = (all_walk){ NULL, NULL, o->width, o->robust_bounds != 0, mt, once };
+    if (s->tri_count > 0 && n > 0) {
+        if (rs_kernel_is_wide(o->kernel)) w->wide = rs_scene_wide(s, o->width);
+        if (!w->wide && !(w->nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
+    }
+    return RS_OK;
+}
+
+/* Rays per chunk of the all-hits calls: the unit the threads take. */
+enum { ALL_CHUNK = 1024 };
+
+/* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
+rs_status rs_all_hits_source(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, rs_hit *hits,
+                             uint32_t *counts, unsigned flags, const rs_options *opt)
+{
+    if (!s || (n > 0 && (!source_ok(src) || !counts || (max_hits > 0 && !hits)))) return RS_ERR_ARGUMENT;
+    if (max_hits > 0 && n > SIZE_MAX / max_hits / sizeof(rs_hit)) return RS_ERR_ARGUMENT;
+    if (max_hits == 0) hits = NULL;
+    rs_options o;
+    all_walk w;
+    rs_status st = all_setup(s, n, flags, opt, &w, &o);
+    if (st != RS_OK) return st;
+    const size_t chunk = ALL_CHUNK;
+    const int parallel = o.threads > 1 && n > chunk;
+    float *buf;
+    if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
+    const long nchunks = (long)((n + chunk - 1) / chunk);
+    /* the chunks over the threads (one thread: in order, on the calling thread) */
+#pragma omp parallel num_threads(parallel ? o.threads : 1) if (parallel)
+    {
+        float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
+#pragma omp for schedule(dynamic, 1)
+        for (long c = 0; c < nchunks; c++) {
+            size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+            all_chunk(&w, s, src, b, e, max_hits, hits, counts, mine);
+        }
+    }
+    free(buf);
+    return RS_OK;
+}
+
+rs_status rs_trace_all(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, rs_hit *hits,
+                       uint32_t *counts, unsigned flags, const rs_options *opt)
+{
+    if (!rays) return RS_ERR_ARGUMENT;
+    const ray_source src = { rays, NULL };
+    return rs_all_hits_source(s, &src, n, max_hits, hits, counts, flags, opt);
+}
+
+rs_status rs_count_crossings(const rs_scene *s, const rs_rays *rays, size_t n, uint32_t *counts, unsigned flags,
+                             const rs_options *opt)
+{
+    return rs_trace_all(s, rays, n, 0, NULL, counts, flags, opt);
+}
+
+rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uint8_t *inside, const rs_options *opt)
+{
+    if (!s || (n > 0 && (!points || !inside))) return RS_ERR_ARGUMENT;
+    rs_options o;
+    rs_status st = rs_options_resolve(opt, &o);
+    if (st != RS_OK) return st;
+    o.isect = RS_ISECT_WATERTIGHT;
+    /* the rays from the points along +x, t in (0, inf]; their counts in blocks */
+    static const float plus_x[3] = { 1.0f, 0.0f, 0.0f };
+    const rs_ray_arrays r = { RS_REAL_FLOAT32, points, plus_x, 3 * sizeof(float), 0, NULL, NULL, 0, 0 };
+    enum { BLOCK = 65536 };
+    uint32_t *cnt = n ? malloc((size_t)(n < BLOCK ? n : BLOCK) * sizeof(uint32_t)) : NULL;
+    if (n && !cnt) return RS_ERR_NO_MEMORY;
+    for (size_t b = 0; b < n && st == RS_OK; b += BLOCK) {
+        const size_t m = n - b < BLOCK ? n - b : BLOCK;
+        /* block b of the points: the same arrays, shifted */
+        rs_ray_arrays rb = r;
+        rb.org = points + 3 * b;
+        const ray_source sb = { NULL, &rb };
+        st = rs_all_hits_source(s, &sb, m, 0, NULL, cnt, RS_ALL_EXACTLY_ONCE, &o);
+        for (size_t i = 0; st == RS_OK && i < m; i++) inside[b + i] = (uint8_t)(cnt[i] & 1u);
+    }
+    free(cnt);
+    return st;
+}
+
+/* rs_trace_all_list: slots per ray of a chunk's first walk; a ray with more hits (and room
+   for more) is walked once more, alone, with room for all it keeps. */
+enum { LIST_SLOTS = 16 };
+
+/* A thread's kept records so far, in the order of the chunks it took. */
+typedef struct list_buf {
+    rs_hit *h;
+    size_t size, cap;
+} list_buf;
+
+/* Room for more records in b; 0 when out of memory (b unchanged). */
+static int list_reserve(list_buf *b, size_t more)
+{
+    if (b->cap - b->size >= more) return 1;
+    if (more > SIZE_MAX / sizeof(rs_hit) / 2 - b->size) return 0;
+    size_t cap = b->cap ? b->cap : 4096;
+    while (cap - b->size < more) cap *= 2;
+    rs_hit *h = realloc(b->h, cap * sizeof(rs_hit));
+    if (!h) return 0;
+    b->h = h;
+    b->cap = cap;
+    return 1;
+}
+
+/* Where one chunk's records are: in thread `thread`'s buffer from `off`, `size` of them. */
+typedef struct list_part {
+    size_t off, size;
+    int thread;
+} list_part;
+
+/* A thread's scratch: the first walk's slots and the second walk's. */
+typedef struct list_scratch {
+    rs_hit *slots;      /* ALL_CHUNK * LIST_SLOTS */
+    rs_hit *one;        /* one ray's, one_cap of them */
+    size_t one_cap;
+} list_scratch;
+
+/* The rays of r from ray i on, as rays 0, 1, ... */
+static rs_rays rays_from(const rs_rays *r, size_t i)
+{
+    return (rs_rays){ r->org_x + i, r->org_y + i, r->org_z + i, r->dir_x + i, r->dir_y + i, r->dir_z + i,
+                      r->tnear + i, r->tfar + i };
+}
+
+/* The records of rays [b, e) of src appended to *out (0 when out of memory). */
+static int list_chunk(const all_walk *w, const rs_scene *s, const ray_source *src, size_t b, size_t e,
+                      size_t max_hits, uint32_t *counts, float *buf, list_scratch *sc, list_buf *out)
+{
+    rs_rays tmp;
+    size_t f;
+    const rs_rays *r = source_chunk(src, b, e, buf, &tmp, &f);
+    const size_t m = e - b, slots = max_hits < LIST_SLOTS ? max_hits : LIST_SLOTS;
+    const rs_rays chunk_rays = rays_from(r, f);
+    all_run(w, s, &chunk_rays, 0, m, slots, sc->slots, counts + b);
+    size_t need = 0;
+    for (size_t j = 0; j < m; j++) need += counts[b + j] < max_hits ? counts[b + j] : max_hits;
+    if (!list_reserve(out, need)) return 0;
+    for (size_t j = 0; j < m; j++) {
+        const size_t keep = counts[b + j] < max_hits ? counts[b + j] : max_hits;
+        const rs_hit *from = sc->slots + j * slots;
+        if (keep > slots) { /* more than the slots held: this ray alone, with room for keep */
+            if (keep > sc->one_cap) {
+                rs_hit *h = realloc(sc->one, keep * sizeof(rs_hit));
+                if (!h) return 0;
+                sc->one = h;
+                sc->one_cap = keep;
+            }
+            const rs_rays one = rays_from(r, f + j);
+            uint32_t again;
+            all_run(w, s, &one, 0, 1, keep, sc->one, &again);
+            from = sc->one;
+        }
+        memcpy(out->h + out->size, from, keep * sizeof(rs_hit));
+        out->size += keep;
+    }
+    return 1;
+}
+
+static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, uint32_t *counts,
+                          unsigned flags, const rs_options *opt, rs_hit_list *out)
+{
+    if (out) *out = (rs_hit_list){ NULL, 0 };
+    if (!s || !out || max_hits == 0 || (n > 0 && (!source_ok(src) || !counts))) return RS_ERR_ARGUMENT;
+    rs_options o;
+    all_walk w;
+    rs_status st = all_setup(s, n, flags, opt, &w, &o);
+    if (st != RS_OK || n == 0) return st;
+    const size_t chunk = ALL_CHUNK;
+    const int parallel = o.threads > 1 && n > chunk;
+    const int nthreads = parallel ? (int)o.threads : 1;
+    const size_t nchunks = (n + chunk - 1) / chunk;
+    const size_t slots = max_hits < LIST_SLOTS ? max_hits : LIST_SLOTS;
+    float *buf = NULL;
+    list_buf *bufs = calloc((size_t)nthreads, sizeof *bufs);
+    list_part *parts = calloc(nchunks, sizeof *parts);
+    if (!bufs || !parts || source_buffers(src, chunk, (size_t)nthreads, &buf) != 0) {
+        free(bufs);
+        free(parts);
+        return RS_ERR_NO_MEMORY;
+    }
+    int failed = 0;
+    /* the chunks over the threads, each appending to its own buffer */
+#pragma omp parallel num_threads(nthreads) if (parallel)
+    {
+        const int t = omp_get_thread_num();
+        float *mine = buf ? buf + (size_t)t * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
+        list_scratch sc = { malloc(chunk * slots * sizeof(rs_hit)), NULL, 0 };
+        if (!sc.slots) {
+#pragma omp atomic write
+            failed = 1;
+        }
+#pragma omp for schedule(dynamic, 1)
+        for (long c = 0; c < (long)nchunks; c++) {
+            int stop;
+#pragma omp atomic read
+            stop = failed;
+            if (stop) continue;
+            const size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
+            parts[c] = (list_part){ bufs[t].size, 0, t };
+            if (!list_chunk(&w, s, src, b, e, max_hits, counts, mine, &sc, &bufs[t])) {
+#pragma omp atomic write
+                failed = 1;
+            }
+            parts[c].size = bufs[t].size - parts[c].off;
+        }
+        free(sc.slots);
+        free(sc.one);
+    }
+    free(buf);
+    /* the parts gathered in ray order */
+    size_t total = 0;
+    for (size_t c = 0; !failed && c < nchunks; c++) total += parts[c].size;
+    rs_hit *all = NULL;
+    if (!failed && total > 0 && !(all = malloc(total * sizeof(rs_hit)))) failed = 1;
+    if (!failed) {
+        size_t at = 0;
+        for (size_t c = 0; c < nchunks; c++) {
+            if (parts[c].size) memcpy(all + at, bufs[parts[c].thread].h + parts[c].off, parts[c].size * sizeof(rs_hit));
+            at += parts[c].size;
+        }
+        *out = (rs_hit_list){ all, total };
+    }
+    for (int t = 0; t < nthreads; t++) free(bufs[t].h);
+    free(bufs);
+    free(parts);
+    return failed ? RS_ERR_NO_MEMORY : RS_OK;
+}
+
+rs_status rs_trace_all_list(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, uint32_t *counts,
+                            unsigned flags, const rs_options *opt, rs_hit_list *out)
+{
+    if (!rays) {
+        if (out) *out = (rs_hit_list){ NULL, 0 };
+        return RS_ERR_ARGUMENT;
+    }
+    const ray_source src = { rays, NULL };
+    return all_list(s, &src, n, max_hits, counts, flags, opt, out);
+}
+
+rs_status rs_trace_all_list_arrays(const rs_scene *s, const rs_ray_arrays *r, size_t n, size_t max_hits,
+                                   uint32_t *counts, unsigned flags, const rs_options *opt, rs_hit_list *out)
+{
+    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64)) {
+        if (out) *out = (rs_hit_list){ NULL, 0 };
+        return RS_ERR_ARGUMENT;
+    }
+    const ray_source src = { NULL, r };
+    return all_list(s, &src, n, max_hits, counts, flags, opt, out);
+}
+
+void rs_hit_list_free(rs_hit_list *list)
+{
+    if (!list) return;
+    free(list->hits);
+    *list = (rs_hit_list){ NULL, 0 };
+}
