@@ -50,10 +50,11 @@ KERNEL_W1  := kernels/trace/scalar.c
 # compiled once at W = 1 without a counting twin (rs_trace_all's walk)
 KERNEL_W1_ONLY := kernels/trace/all.c
 KERNEL_SIMD := kernels/trace/stream.c kernels/trace/packet.c kernels/trace/wide.c kernels/trace/wide_packet.c
-# compiled once per width without a counting twin: the all-hits walk over the wide tree
+# compiled once per width without a counting twin: the all-hits walks over the wide tree
+# (one ray at a time, and stream filtering)
 # and the filter primitive the tests call, and the two forms of one node's filter the bench
 # compares (vector extensions, omp simd alone)
-CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/filter_check.c kernels/trace/filter_omp.c kernels/trace/frustum_check.c
+CHECK_SIMD := kernels/trace/all_wide.c kernels/trace/all_stream.c kernels/trace/filter_check.c kernels/trace/filter_omp.c kernels/trace/frustum_check.c
 WIDTHS     := 4 8 16
 LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
               $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1.o) $(KERNEL_W1:kernels/%.c=$(BUILD)/lib/%_w1s.o) \

@@ -237,9 +237,11 @@ RS_API rs_status rs_trace_any(const rs_scene *scene, const rs_rays *rays, size_t
    unused slots get the miss record, and counts[i] is its total number of hits (more than
    max_hits when some were left out: the nearest are kept). Both faces count; a triangle is
    hit at most once per ray. flags: 0 or RS_ALL_EXACTLY_ONCE. From opt: isect,
-   robust_bounds, threads, and kernel and width: the wide kernels (the default) walk
-   their wide tree, one ray against W child boxes at a time, the others the binary tree;
-   the records are the same, bit for bit. hits may be NULL
+   robust_bounds, threads, stream_size, and kernel and width: the wide kernel (the
+   default) filters streams of rays over its wide tree, W rays against a child box at a
+   time (trace/all_stream.c; workspace as rs_trace_closest's), wide-packet walks that tree
+   one ray against W child boxes at a time, the others the binary tree; the records are
+   the same, bit for bit. hits may be NULL
    when max_hits is 0. Invalid rays have no hits. Thread-safe. Returns RS_ERR_ARGUMENT
    (writing nothing) for NULL pointers, unknown flags or options, RS_ALL_EXACTLY_ONCE with
    Moller-Trumbore, or n * max_hits beyond SIZE_MAX; RS_ERR_NO_MEMORY if the tree cannot
@@ -309,8 +311,10 @@ typedef struct rs_hit_list {
    into out->hits, which the library allocates (NULL when out->size is 0); counts[i] is ray
    i's total, as in rs_trace_all, so ray i's records start at the sum of min(counts[j],
    max_hits) over j < i. The same records as rs_trace_all with max_hits slots per ray, bit
-   for bit; the same flags and options. Workspace: per thread, 16 slots per ray of a
-   1,024-ray chunk (a ray with more hits is walked once more, alone, with room for all),
+   for bit; the same flags and options. Workspace, per thread: with the wide kernel (the
+   default) the stream's, as rs_trace_closest's, and a log of the stream's hits (20 bytes
+   a hit) sorted into a copy (16 bytes a hit); with the others 16 slots per ray of a
+   1,024-ray chunk (a ray with more hits is walked once more, alone, with room for all);
    and the kept records, held per thread until they are gathered into out->hits (the
    records twice at the peak). Thread-safe. On any error out is {NULL, 0} and nothing is
    held; errors as rs_trace_all's (RS_ERR_ARGUMENT also for a NULL out or counts, and for

@@ -15,19 +15,30 @@ static int omp_get_thread_num(void) { return 0; }
 
 #include "api.h"
 
-/* Which all-hits walk runs: over the wide tree of a width (wide != NULL), else over the
-   binary tree; the same records either way (trace/all_wide.c). */
+/* Which all-hits walk runs: by stream filtering over the wide tree of a width (wide !=
+   NULL, stream > 0: the wide kernel), one ray at a time over it (wide != NULL, stream 0:
+   wide-packet), else over the binary tree; the same records every way (trace/all.c,
+   all_wide.c, all_stream.c). */
 typedef struct all_walk {
     const rs_node *nodes;
     const rs_wbvh *wide;
     unsigned width;
     int robust, mt, once;
+    size_t stream; /* rays per stream of the stream walk */
 } all_walk;
 
 static void all_run(const all_walk *w, const rs_scene *s, const rs_rays *r, size_t b, size_t e, size_t max_hits,
                     rs_hit *hits, uint32_t *counts)
 {
     if (!w->wide) { rs_all_hits_w1(s, w->nodes, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once); return; }
+    if (w->stream) {
+        void (*sf)(const rs_scene *, const rs_wbvh *, const rs_rays *, size_t, size_t, size_t, rs_hit *, uint32_t *,
+                   int, int, int, size_t) = w->width == 4   ? rs_all_hits_stream_w4
+                                            : w->width == 8 ? rs_all_hits_stream_w8
+                                                            : rs_all_hits_stream_w16;
+        sf(s, w->wide, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once, w->stream);
+        return;
+    }
     void (*fn)(const rs_scene *, const rs_wbvh *, const rs_rays *, size_t, size_t, size_t, rs_hit *, uint32_t *, int,
                int, int) = w->width == 4 ? rs_all_hits_wide_w4 : w->width == 8 ? rs_all_hits_wide_w8 : rs_all_hits_wide_w16;
     fn(s, w->wide, r, b, e, max_hits, hits, counts, w->robust, w->mt, w->once);
@@ -53,18 +64,31 @@ static rs_status all_setup(const rs_scene *s, size_t n, unsigned flags, const rs
     if (st != RS_OK) return st;
     const int once = (flags & RS_ALL_EXACTLY_ONCE) != 0, mt = o->isect == RS_ISECT_MOLLER_TRUMBORE;
     if ((flags & ~RS_ALL_EXACTLY_ONCE) || (once && mt)) return RS_ERR_ARGUMENT;
-    *w = (all_walk){ NULL, NULL, o->width, o->robust_bounds != 0, mt, once };
+    *w = (all_walk){ NULL, NULL, o->width, o->robust_bounds != 0, mt, once, 0 };
     if (s->tri_count > 0 && n > 0) {
         if (rs_kernel_is_wide(o->kernel)) w->wide = rs_scene_wide(s, o->width);
         if (!w->wide && !(w->nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
+        if (w->wide && o->kernel == RS_KERNEL_WIDE) w->stream = o->stream_size ? o->stream_size : s->info.stream_size;
     }
     return RS_OK;
 }
 
-/* Rays per chunk of the all-hits calls: the unit the threads take. */
+/* Rays per chunk of the one-ray walks: the unit the threads take. */
 enum { ALL_CHUNK = 1024 };
 
-/* The all-hits walk over n rays, chunks of 1,024 rays over the threads. */
+/* The rays of a chunk the threads take: for the stream walk a stream, the n rays in
+   streams of equal size, as few as the stream size allows, their number a multiple of
+   the threads (as rs_trace_closest splits them); else ALL_CHUNK. */
+static size_t all_chunk_rays(const all_walk *w, size_t n, unsigned threads)
+{
+    if (!w->stream || n == 0) return ALL_CHUNK;
+    const size_t t = threads > 1 ? threads : 1;
+    size_t k = (n - 1) / w->stream + 1;
+    k = (k + t - 1) / t * t;
+    return (n + k - 1) / k;
+}
+
+/* The all-hits walk over n rays, chunks (all_chunk_rays) over the threads. */
 rs_status rs_all_hits_source(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, rs_hit *hits,
                              uint32_t *counts, unsigned flags, const rs_options *opt)
 {
@@ -75,7 +99,7 @@ rs_status rs_all_hits_source(const rs_scene *s, const ray_source *src, size_t n,
     all_walk w;
     rs_status st = all_setup(s, n, flags, opt, &w, &o);
     if (st != RS_OK) return st;
-    const size_t chunk = ALL_CHUNK;
+    const size_t chunk = all_chunk_rays(&w, n, o.threads);
     const int parallel = o.threads > 1 && n > chunk;
     float *buf;
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
@@ -134,18 +158,12 @@ rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uin
     return st;
 }
 
-/* rs_trace_all_list: slots per ray of a chunk's first walk; a ray with more hits (and room
-   for more) is walked once more, alone, with room for all it keeps. */
+/* rs_trace_all_list with a one-ray walk: slots per ray of a chunk's first walk; a ray with
+   more hits (and room for more) is walked once more, alone, with room for all it keeps.
+   The stream walk logs its hits and packs them itself (trace/all_stream.c). */
 enum { LIST_SLOTS = 16 };
 
-/* A thread's kept records so far, in the order of the chunks it took. */
-typedef struct list_buf {
-    rs_hit *h;
-    size_t size, cap;
-} list_buf;
-
-/* Room for more records in b; 0 when out of memory (b unchanged). */
-static int list_reserve(list_buf *b, size_t more)
+int rs_hit_buf_reserve(rs_hit_buf *b, size_t more)
 {
     if (b->cap - b->size >= more) return 1;
     if (more > SIZE_MAX / sizeof(rs_hit) / 2 - b->size) return 0;
@@ -164,9 +182,10 @@ typedef struct list_part {
     int thread;
 } list_part;
 
-/* A thread's scratch: the first walk's slots and the second walk's. */
+/* A thread's scratch for the one-ray walks: the first walk's slots and the second walk's
+   (the stream walk needs none). */
 typedef struct list_scratch {
-    rs_hit *slots;      /* ALL_CHUNK * LIST_SLOTS */
+    rs_hit *slots;      /* LIST_SLOTS per ray of an ALL_CHUNK chunk, allocated on first use */
     rs_hit *one;        /* one ray's, one_cap of them */
     size_t one_cap;
 } list_scratch;
@@ -180,17 +199,25 @@ static rs_rays rays_from(const rs_rays *r, size_t i)
 
 /* The records of rays [b, e) of src appended to *out (0 when out of memory). */
 static int list_chunk(const all_walk *w, const rs_scene *s, const ray_source *src, size_t b, size_t e,
-                      size_t max_hits, uint32_t *counts, float *buf, list_scratch *sc, list_buf *out)
+                      size_t max_hits, uint32_t *counts, float *buf, list_scratch *sc, rs_hit_buf *out)
 {
     rs_rays tmp;
     size_t f;
     const rs_rays *r = source_chunk(src, b, e, buf, &tmp, &f);
     const size_t m = e - b, slots = max_hits < LIST_SLOTS ? max_hits : LIST_SLOTS;
     const rs_rays chunk_rays = rays_from(r, f);
+    if (w->wide && w->stream) { /* the stream walk packs its records itself */
+        int (*lf)(const rs_scene *, const rs_wbvh *, const rs_rays *, size_t, size_t, size_t, uint32_t *, int, int,
+                  int, size_t, rs_hit_buf *) = w->width == 4   ? rs_all_list_stream_w4
+                                               : w->width == 8 ? rs_all_list_stream_w8
+                                                               : rs_all_list_stream_w16;
+        return lf(s, w->wide, &chunk_rays, 0, m, max_hits, counts + b, w->robust, w->mt, w->once, w->stream, out) == 0;
+    }
+    if (!sc->slots && !(sc->slots = malloc(ALL_CHUNK * slots * sizeof(rs_hit)))) return 0;
     all_run(w, s, &chunk_rays, 0, m, slots, sc->slots, counts + b);
     size_t need = 0;
     for (size_t j = 0; j < m; j++) need += counts[b + j] < max_hits ? counts[b + j] : max_hits;
-    if (!list_reserve(out, need)) return 0;
+    if (!rs_hit_buf_reserve(out, need)) return 0;
     for (size_t j = 0; j < m; j++) {
         const size_t keep = counts[b + j] < max_hits ? counts[b + j] : max_hits;
         const rs_hit *from = sc->slots + j * slots;
@@ -221,13 +248,12 @@ static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, si
     all_walk w;
     rs_status st = all_setup(s, n, flags, opt, &w, &o);
     if (st != RS_OK || n == 0) return st;
-    const size_t chunk = ALL_CHUNK;
+    const size_t chunk = all_chunk_rays(&w, n, o.threads);
     const int parallel = o.threads > 1 && n > chunk;
     const int nthreads = parallel ? (int)o.threads : 1;
     const size_t nchunks = (n + chunk - 1) / chunk;
-    const size_t slots = max_hits < LIST_SLOTS ? max_hits : LIST_SLOTS;
     float *buf = NULL;
-    list_buf *bufs = calloc((size_t)nthreads, sizeof *bufs);
+    rs_hit_buf *bufs = calloc((size_t)nthreads, sizeof *bufs);
     list_part *parts = calloc(nchunks, sizeof *parts);
     if (!bufs || !parts || source_buffers(src, chunk, (size_t)nthreads, &buf) != 0) {
         free(bufs);
@@ -240,11 +266,7 @@ static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, si
     {
         const int t = omp_get_thread_num();
         float *mine = buf ? buf + (size_t)t * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
-        list_scratch sc = { malloc(chunk * slots * sizeof(rs_hit)), NULL, 0 };
-        if (!sc.slots) {
-#pragma omp atomic write
-            failed = 1;
-        }
+        list_scratch sc = { NULL, NULL, 0 };
 #pragma omp for schedule(dynamic, 1)
         for (long c = 0; c < (long)nchunks; c++) {
             int stop;

@@ -89,6 +89,38 @@ RS_DECLARE_ALL_WIDE_(4)
 RS_DECLARE_ALL_WIDE_(8)
 RS_DECLARE_ALL_WIDE_(16)
 
+/* The same by stream filtering over the wide tree of arity W (trace/all_stream.c, one per
+   width): streams of stream_size rays (0: the default), W rays against a child box at a
+   time; the same records, bit for bit. */
+#define RS_DECLARE_ALL_STREAM_(W)                                                                \
+    void rs_all_hits_stream_w##W(const rs_scene *s, const rs_wbvh *tree, const rs_rays *rays, size_t begin, \
+                                 size_t end, size_t max_hits, rs_hit *hits, uint32_t *counts, int robust,  \
+                                 int mt, int once, size_t stream_size);
+RS_DECLARE_ALL_STREAM_(4)
+RS_DECLARE_ALL_STREAM_(8)
+RS_DECLARE_ALL_STREAM_(16)
+
+/* Records appended in order, in memory that grows (rs_trace_all_list's). */
+typedef struct rs_hit_buf {
+    rs_hit *h;
+    size_t size, cap;
+} rs_hit_buf;
+
+/* Room for `more` records past b->size; 0 when out of memory (b unchanged). api_all.c. */
+int rs_hit_buf_reserve(rs_hit_buf *b, size_t more);
+
+/* The stream walk for rs_trace_all_list (trace/all_stream.c, one per width): rays [begin,
+   end)'s totals into counts[begin ...] and their nearest max_hits hits (max_hits > 0),
+   ray after ray, in rs_trace_all's order, appended to *out; 0, or -1 when memory ran out
+   (out and counts then partly written). */
+#define RS_DECLARE_ALL_LIST_STREAM_(W)                                                           \
+    int rs_all_list_stream_w##W(const rs_scene *s, const rs_wbvh *tree, const rs_rays *rays, size_t begin,  \
+                                size_t end, size_t max_hits, uint32_t *counts, int robust, int mt, int once, \
+                                size_t stream_size, rs_hit_buf *out);
+RS_DECLARE_ALL_LIST_STREAM_(4)
+RS_DECLARE_ALL_LIST_STREAM_(8)
+RS_DECLARE_ALL_LIST_STREAM_(16)
+
 /* Filter primitive exported for the tests (trace/filter_check.c, one per width): keeps
    the elements of in[0..n) whose key[element] < threshold, in order, into out (room for
    n + 16); hardware selects the hardware compress path (if the target has one) or the

@@ -11,9 +11,10 @@
  *     a crossing twice, shown as a diagnostic); from inside, once;
  *   - points inside: random points and points whose +x ray runs exactly through grid
  *     vertices and along grid edges agree with the exact inside test of the convex solid;
- *   - the walk over the wide tree (wide kernels, the default) at W = 4, 8, 16 gives the
- *     records of the walk over the binary tree (the other kernels), bit for bit, with each
- *     test, on the random and on the adversarial rays;
+ *   - the walks over the wide tree at W = 4, 8, 16, by stream filtering (the wide kernel,
+ *     the default) and one ray at a time (wide-packet), give the records of the walk over
+ *     the binary tree (the other kernels), bit for bit, with each test, on the random and
+ *     on the adversarial rays;
  *   - rs_trace_all_list and its arrays form give rs_trace_all's records, packed;
  *   - bad arguments are refused. */
 #include <math.h>
@@ -80,23 +81,28 @@ static void check_walks(const char *name, const rs_scene *s, const rs_rays *r, s
         o.isect = test == 2 ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
         o.kernel = RS_KERNEL_SCALAR;
         bad += rs_trace_all(s, r, n, cap, want, wc, flags, &o) != RS_OK;
-        for (unsigned w = 4; w <= 16; w *= 2) {
-            o.kernel = RS_KERNEL_WIDE;
-            o.width = w;
-            bad += rs_trace_all(s, r, n, cap, got, gc, flags, &o) != RS_OK || memcmp(want, got, n * cap * sizeof *got) ||
-                   memcmp(wc, gc, n * sizeof *gc);
-            runs++;
-        }
+        /* the stream walk (wide: the scene's streams, and streams of 100 rays), the one-ray
+           walk (wide-packet) */
+        for (unsigned w = 4; w <= 16; w *= 2)
+            for (int walk = 0; walk < 3; walk++) {
+                o.kernel = walk == 2 ? RS_KERNEL_WIDE_PACKET : RS_KERNEL_WIDE;
+                o.stream_size = walk == 1 ? 100 : 0;
+                o.width = w;
+                bad += rs_trace_all(s, r, n, cap, got, gc, flags, &o) != RS_OK ||
+                       memcmp(want, got, n * cap * sizeof *got) || memcmp(wc, gc, n * sizeof *gc);
+                runs++;
+            }
+        o.stream_size = 0;
     }
-    ok(bad == 0, "%s: all hits over the wide tree (W = 4, 8, 16; plain, exactly once, Moller-Trumbore) = over the binary tree (%d of %d differ)",
-       name, bad, runs);
+    ok(bad == 0, "%s: all hits over the wide tree (W = 4, 8, 16; stream walk with the scene's streams and 100-ray ones, "
+       "one-ray walk; plain, exactly once, Moller-Trumbore) = over the binary tree (%d of %d differ)", name, bad, runs);
     free(want); free(got); free(wc); free(gc);
 }
 
 /* rs_trace_all_list (and its arrays form, float64 AoS) = rs_trace_all with room for every
-   hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary
-   and the wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (rays with more
-   hits than the first walk's 16 slots take the second walk). */
+   hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary,
+   stream and one-ray wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (with
+   a one-ray walk, rays with more hits than the first walk's 16 slots take a second). */
 static void check_list(const char *name, const rs_scene *s, const rs_rays *r, size_t n)
 {
     uint32_t *want_c = malloc(n * sizeof *want_c), *got_c = malloc(n * sizeof *got_c);
@@ -113,13 +119,16 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
     size_t max_count = 0;
     for (int test = 0; test < 3; test++) {
         const unsigned flags = test == 1 ? RS_ALL_EXACTLY_ONCE : 0;
-        for (int kernel = 0; kernel < 2; kernel++) {
+        /* the binary walk, the stream walk (the scene's streams, 100-ray ones), the one-ray
+           wide walk */
+        for (int kernel = 0; kernel < 4; kernel++) {
             for (unsigned threads = 1; threads <= 2; threads++) {
                 rs_options o;
                 rs_options_default(&o);
                 o.threads = threads;
                 o.isect = test == 2 ? RS_ISECT_MOLLER_TRUMBORE : RS_ISECT_WATERTIGHT;
-                o.kernel = kernel ? RS_KERNEL_WIDE : RS_KERNEL_STREAM;
+                o.kernel = kernel == 0 ? RS_KERNEL_STREAM : kernel == 3 ? RS_KERNEL_WIDE_PACKET : RS_KERNEL_WIDE;
+                o.stream_size = kernel == 2 ? 100 : 0;
                 bad += rs_count_crossings(s, r, n, want_c, flags, &o) != RS_OK;
                 size_t cap = 1;
                 for (size_t i = 0; i < n; i++) cap = want_c[i] > cap ? want_c[i] : cap;
@@ -153,7 +162,7 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
             }
         }
     }
-    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed (plain, exactly once, MT; binary and wide walks; "
+    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed (plain, exactly once, MT; binary, stream and one-ray wide walks; "
        "1, 2 threads; max_hits 1, 5, 16, 17, all: %d of %d differ; up to %zu hits a ray, %d rays over 16)",
        name, uniform ? " and float64 AoS" : "", bad, runs, max_count, second);
     free(want_c); free(got_c); free(aos);

@@ -170,4 +170,26 @@ static inline void ws_set_hit(stream_ws *w, int32_t j, int any, float t, float u
     w->prim[j] = prim;
 }
 
+/* The leaf test's data of rays idx (one per lane) into *r: origin and tnear, and the
+   shear constants and axes (watertight) or the direction (Moller-Trumbore; mt); returns
+   their tfar. Fields the chosen test does not read are zero. */
+static inline vfloat gather_leaf_rays(const stream_ws *w, vint idx, int mt, vray *r)
+{
+    vfloat rf[REC_FLOATS];
+    load_records(w, rec_offsets(idx), rf);
+    /* a compound literal, not a memset: stores to fields no test reads are dropped
+       once this is inlined (a memset of the whole vray was a library call per group) */
+    *r = (vray){ .ox = rf[REC_OX], .oy = rf[REC_OY], .oz = rf[REC_OZ], .tnear = rf[REC_TNEAR] };
+    if (mt) {
+        r->dx = vgather(w->dx, idx); r->dy = vgather(w->dy, idx); r->dz = vgather(w->dz, idx);
+    } else {
+        vfloat lf[LREC_FLOATS];
+        load_leaf_records(w, lrec_offsets(idx), lf);
+        r->sx = lf[LREC_SX]; r->sy = lf[LREC_SY]; r->sz = lf[LREC_SZ];
+        const vint kp = vasint(lf[LREC_AXES]);
+        r->kx = kp & 3; r->ky = (kp >> 2) & 3; r->kz = (kp >> 4) & 3;
+    }
+    return rf[REC_TFAR];
+}
+
 #endif /* RS_TRACE_WORKSPACE_H */
