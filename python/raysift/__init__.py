@@ -13,5 +13,5 @@ drop-in ray intersector for trimesh (imported only there).
 """
 from ._scene import AllHits, Hits, Scene
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 __all__ = ["Scene", "Hits", "AllHits", "__version__"]

@@ -121,3 +121,14 @@ def test_non_finite_rays(scene):
     assert h.prim.tolist()[0] >= 0 and h.prim.tolist()[1:] == [-1] * 5
     assert scene.count_crossings(o, d, tnear=tnear).tolist() == [2, 0, 0, 0, 0, 0]
     assert scene.occluded(o, d, tnear=tnear).tolist() == [True] + [False] * 5
+
+
+def test_version_is_the_headers():
+    """The package's version is the C library's (include/raysift.h) and pyproject's."""
+    import os
+    import re
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+    header = open(os.path.join(root, "include", "raysift.h")).read()
+    pyproject = open(os.path.join(root, "python", "pyproject.toml")).read()
+    assert re.search(r'#define RAYSIFT_VERSION "([^"]+)"', header).group(1) == raysift.__version__
+    assert re.search(r'^version = "([^"]+)"', pyproject, re.M).group(1) == raysift.__version__
