@@ -41,6 +41,7 @@ SPMD_SRC   := driver/shade.c driver/raygen.c
 SPMD_FLAGS := -fno-trapping-math
 CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -ltinyobjloader -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
+LDLIBS_CLI := -lembree3 -ltinygltf -ltinyobjloader -lstdc++ -lm -ldl -fopenmp $(SAN)
 
 LIB_SRC    := kernels/api.c kernels/api_all.c kernels/scene.c kernels/scene_trees.c kernels/bvh/build.c kernels/bvh/wide.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
@@ -64,7 +65,13 @@ LIB_OBJ    := $(LIB_SRC:kernels/%.c=$(BUILD)/lib/%.o) \
 
 DRV_C      := $(filter-out driver/main.c,$(wildcard driver/*.c))
 DRV_CXX    := $(wildcard driver/*.cpp)
-DRV_OBJ    := $(DRV_C:driver/%.c=$(BUILD)/drv/%.o) $(DRV_CXX:driver/%.cpp=$(BUILD)/drv/%.o)
+DRV_ALL    := $(DRV_C:driver/%.c=$(BUILD)/drv/%.o) $(DRV_CXX:driver/%.cpp=$(BUILD)/drv/%.o)
+# the tests and the bench link OpenImageIO's adapter in; the raysift and raysift-mpi
+# commands load it as a module when they write an image (driver/image_module.c), so that
+# their other commands start without OpenImageIO's 250-odd shared libraries
+DRV_OBJ    := $(filter-out $(BUILD)/drv/image_module.o,$(DRV_ALL))
+DRV_CLI    := $(filter-out $(BUILD)/drv/image_oiio.o,$(DRV_ALL))
+IMAGE_MOD  := $(BUILD)/libraysift-image.so
 
 TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
@@ -132,8 +139,8 @@ $(BUILD)/drv/%.o: driver/%.cpp $(BUILD_FILES)
 $(BUILD)/mpi/%.o: driver/mpi/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(MPICC) $(DFLAGS) -c $< -o $@
-$(BUILD)/raysift-mpi: $(MPI_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a
-	$(MPICC) -o $@ $(MPI_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS) -lpthread
+$(BUILD)/raysift-mpi: $(MPI_OBJ) $(DRV_CLI) $(BUILD)/libraysift.a | $(IMAGE_MOD)
+	$(MPICC) -o $@ $(MPI_OBJ) $(DRV_CLI) $(BUILD)/libraysift.a $(LDLIBS_CLI) -lpthread
 $(BUILD)/tests/%.o: tests/%.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -c $< -o $@
@@ -146,8 +153,10 @@ $(BUILD)/libraysift.a: $(LIB_OBJ)
 	ar rcs $@ $^
 $(BUILD)/libraysift.so: $(LIB_OBJ)
 	$(CC) -shared -fopenmp $(SAN) -Wl,-soname,libraysift.so.0 -o $@ $^ -lm
-$(BUILD)/raysift: $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a
-	$(CC) -o $@ $(BUILD)/drv/main.o $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
+$(BUILD)/raysift: $(BUILD)/drv/main.o $(DRV_CLI) $(BUILD)/libraysift.a | $(IMAGE_MOD)
+	$(CC) -o $@ $(BUILD)/drv/main.o $(DRV_CLI) $(BUILD)/libraysift.a $(LDLIBS_CLI)
+$(IMAGE_MOD): $(BUILD)/drv/image_oiio.o
+	$(CXX) -shared $(SAN) -o $@ $< -lOpenImageIO -lOpenImageIO_Util
 $(BUILD)/drv/main.o: driver/main.c $(BUILD_FILES)
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -c $< -o $@
@@ -248,13 +257,15 @@ bench:
 
 include tests/fuzz/fuzz.mk
 
-install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift
+install: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(IMAGE_MOD)
 	install -d $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/raysift/scenes
 	install -m 644 include/raysift.h $(DESTDIR)$(PREFIX)/include/
 	install -m 644 $(BUILD)/libraysift.a $(DESTDIR)$(PREFIX)/lib/
 	install -m 755 $(BUILD)/libraysift.so $(DESTDIR)$(PREFIX)/lib/libraysift.so.0
 	ln -sf libraysift.so.0 $(DESTDIR)$(PREFIX)/lib/libraysift.so
 	install -m 755 $(BUILD)/raysift $(DESTDIR)$(PREFIX)/bin/
+	install -d $(DESTDIR)$(PREFIX)/lib/raysift
+	install -m 755 $(IMAGE_MOD) $(DESTDIR)$(PREFIX)/lib/raysift/
 	install -m 644 scenes/*.scene $(DESTDIR)$(PREFIX)/share/raysift/scenes/
 	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@VERSION@|$(shell sed -n 's/^#define RAYSIFT_VERSION "\(.*\)"/\1/p' include/raysift.h)|' \
 	  tools/raysift.pc.in > $(DESTDIR)$(PREFIX)/lib/pkgconfig/raysift.pc
