@@ -114,6 +114,20 @@ static void bad_args(void)
                 R, out, tu_path("d.exr"), tu_path("p.png"), tu_path("h.png"));
     ok(rc == 0 && tu_exists(out) && tu_exists(tu_path("d.exr")) && tu_exists(tu_path("p.png")) && tu_exists(tu_path("h.png")),
        "a 40x24 render (partial tiles) writes the image, depth, prim and heatmap outputs");
+    /* the command without its image module beside it (driver/image_module.c): one line
+       naming the module, exit 2, no image; the other commands run without it */
+    char lone[1024];
+    snprintf(lone, sizeof lone, "%s", tu_path("lone"));
+    rc = tu_run(NULL, 0, "mkdir -p '%s' && cp '%s' '%s/raysift'", lone, R, lone);
+    remove(out);
+    char err2[1024];
+    rc = rc == 0 ? tu_run(err2, sizeof err2, "'%s/raysift' render --scene proc:room --res 16 --spp 1 --out '%s' --quiet", lone, out) : -2;
+    int lines = 0;
+    for (const char *c = err2; rc != -2 && *c; c++) lines += *c == '\n';
+    ok(rc == 2 && lines == 1 && strstr(err2, "libraysift-image.so") && !tu_exists(out),
+       "render without the image module: exit 2, one line naming it, no image (%.120s)", rc == -2 ? "copy failed" : err2);
+    rc = tu_run(err2, sizeof err2, "'%s/raysift' info proc:room --quiet >/dev/null", lone);
+    ok(rc == 0, "raysift info without the image module runs (%.80s)", err2);
 }
 
 int main(void)
