@@ -120,17 +120,10 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     const kernel_set *ks;
     rs_status status = resolve(opt, &o, &ks);
     if (status != RS_OK) return status;
-    /* the n rays in streams of equal size (the last up to one ray per stream shorter), as
-       few as stream_size allows, their number rounded up to a multiple of the threads,
-       which take whole streams: full streams and a short last one left a thread idle at
-       the end (docs/performance.md). Only ties between triangles can depend on it. */
+    /* only ties between triangles can depend on the streams (rs_stream_rays) */
     const size_t max_stream = o.stream_size ? o.stream_size : s->info.stream_size;
-    const size_t nthreads = o.threads > 1 ? o.threads : 1;
-    size_t nstreams = n > 0 ? (n - 1) / max_stream + 1 : 1;
-    nstreams = (nstreams + nthreads - 1) / nthreads * nthreads;
-    rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, (n + nstreams - 1) / nstreams,
+    rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, rs_stream_rays(n, max_stream, o.threads),
                          o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL };
-    if (cfg.stream_size == 0) cfg.stream_size = 1;
     /* the kernel's tree, built now if this is its first call (scene_trees.c) */
     if (s->tri_count > 0) {
         if (rs_kernel_is_wide(o.kernel)) {

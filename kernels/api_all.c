@@ -76,16 +76,12 @@ static rs_status all_setup(const rs_scene *s, size_t n, unsigned flags, const rs
 /* Rays per chunk of the one-ray walks: the unit the threads take. */
 enum { ALL_CHUNK = 1024 };
 
-/* The rays of a chunk the threads take: for the stream walk a stream, the n rays in
-   streams of equal size, as few as the stream size allows, their number a multiple of
-   the threads (as rs_trace_closest splits them); else ALL_CHUNK. */
+/* The rays of a chunk the threads take: for the stream walk a stream, as rs_trace_closest
+   splits a call (rs_stream_rays); else ALL_CHUNK. */
 static size_t all_chunk_rays(const all_walk *w, size_t n, unsigned threads)
 {
     if (!w->stream || n == 0) return ALL_CHUNK;
-    const size_t t = threads > 1 ? threads : 1;
-    size_t k = (n - 1) / w->stream + 1;
-    k = (k + t - 1) / t * t;
-    return (n + k - 1) / k;
+    return rs_stream_rays(n, w->stream, threads);
 }
 
 /* The all-hits walk over n rays, chunks (all_chunk_rays) over the threads. */
