@@ -181,9 +181,8 @@ static int hit_order(const void *a, const void *b)
 }
 
 /* The log's hits ordered by ray (a counting sort: start[j] is where ray j's begin, the
-   rays' counts[j] their numbers), each ray's by t, ties by prim (hit_before: the order of
-   rs_trace_all), the nearest max_hits of each ray appended to out; 0, or -1 when out
-   cannot grow. */
+   rays' counts[j] their numbers), each ray's nearest max_hits by t, ties by prim (the
+   order of rs_trace_all's sink) appended to out; 0, or -1 when out cannot grow. */
 static int log_pack(const hit_log *g, size_t n, size_t max_hits, uint32_t *counts, size_t *start, rs_hit *sorted,
                     rs_hit_buf *out)
 {
@@ -199,16 +198,14 @@ static int log_pack(const hit_log *g, size_t n, size_t max_hits, uint32_t *count
     if (!rs_hit_buf_reserve(out, keep)) return -1;
     for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
         rs_hit *h = sorted + b;
-        const size_t c = counts[j];
-        if (c > 32) qsort(h, c, sizeof *h, hit_order); /* else insertion: most rays have few hits */
-        for (size_t x = 1; c <= 32 && x < c; x++) {
-            const rs_hit y = h[x];
-            size_t q = x;
-            while (q > 0 && hit_before(y.t, y.prim, &h[q - 1])) { h[q] = h[q - 1]; q--; }
-            h[q] = y;
+        const size_t c = counts[j], k = c < max_hits ? c : max_hits;
+        if (c > 32) { /* many hits: sorted whole (the sink's insertion would be quadratic) */
+            qsort(h, c, sizeof *h, hit_order);
+            memcpy(out->h + out->size, h, k * sizeof *h);
+        } else { /* few (most rays): the sink rs_trace_all keeps them with, writing in place */
+            all_sink ks = { out->h + out->size, k, 0 };
+            for (size_t x = 0; x < c; x++) sink_add(&ks, h[x].t, h[x].u, h[x].v, h[x].prim);
         }
-        const size_t k = c < max_hits ? c : max_hits;
-        memcpy(out->h + out->size, h, k * sizeof *h);
         out->size += k;
     }
     return 0;
