@@ -12,8 +12,10 @@
  * One lock guards both; kernels get the trees through rs_trace_cfg, resolved by api.c
  * before any ray is traced, so no tree is dropped while a kernel could read it. */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
+#include <math.h>
 #include <stdlib.h>
 
+#include "bvh/occlusion.h"
 #include "clock.h"
 #include "scene.h"
 
@@ -98,6 +100,46 @@ const rs_node *rs_scene_binary(const rs_scene *cs)
     return b;
 }
 
+/* alpha(L) of bvh/occlusion.h for a leaf of the scene's triangles: each triangle of area A
+   meets a line through the leaf's box with probability 2A / SA(box). */
+static double leaf_hit(const void *ctx, const rs_node *leaf)
+{
+    const rs_scene *s = ctx;
+    const double dx = (double)leaf->bmax[0] - leaf->bmin[0], dy = (double)leaf->bmax[1] - leaf->bmin[1],
+                 dz = (double)leaf->bmax[2] - leaf->bmin[2];
+    const double sa = 2.0 * (dx * dy + dy * dz + dz * dx);
+    double miss = 1.0;
+    for (uint32_t l = 0; l < leaf->count; l++) {
+        float p[9];
+        rs_tri_load(s, leaf->index, leaf->count, l, p);
+        double e1[3], e2[3];
+        for (int a = 0; a < 3; a++) {
+            e1[a] = (double)p[3 + a] - p[a];
+            e2[a] = (double)p[6 + a] - p[a];
+        }
+        const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
+                     cz = e1[0] * e2[1] - e1[1] * e2[0];
+        const double two_area = sqrt(cx * cx + cy * cy + cz * cz);
+        const double q = sa > 0.0 ? two_area / sa : 1.0; /* a box of no area: a hit if any */
+        miss *= q < 1.0 ? 1.0 - q : 0.0;
+    }
+    return 1.0 - miss;
+}
+
+/* The wide tree of arity n, its slots in occlusion-first order (bvh/occlusion.h); without
+   memory for the scores, in the collapse's order (the same answers, any hit slower). */
+static int collapse(const rs_scene *s, const rs_node *b, unsigned n, rs_wbvh *out)
+{
+    float *score = malloc(s->node_count * sizeof *score);
+    if (score && rs_bvh_occlusion_scores(b, s->node_count, leaf_hit, s, score) != 0) {
+        free(score);
+        score = NULL;
+    }
+    const int r = rs_wbvh_build(b, s->node_count, n, score, out);
+    free(score);
+    return r;
+}
+
 const rs_wbvh *rs_scene_wide(const rs_scene *cs, unsigned n)
 {
     int k = n == 4 ? 0 : n == 8 ? 1 : n == 16 ? 2 : -1;
@@ -107,7 +149,7 @@ const rs_wbvh *rs_scene_wide(const rs_scene *cs, unsigned n)
     if (s->wide_state[k] == 0) {
         const rs_node *b = binary_locked(s);
         const double t0 = rs_clock_seconds();
-        int ok = b && rs_wbvh_build(b, s->node_count, n, &s->wide[k]) == 0;
+        int ok = b && collapse(s, b, n, &s->wide[k]) == 0;
         s->wide_state[k] = ok ? 1 : -1;
         s->info.wide_seconds += rs_clock_seconds() - t0;
         if (ok) s->info.wide_bytes += rs_wbvh_bytes(&s->wide[k]);

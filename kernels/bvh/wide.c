@@ -36,7 +36,7 @@ static void clear_node(uint32_t *w, unsigned n)
     }
 }
 
-int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out)
+int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const float *order, rs_wbvh *out)
 {
     memset(out, 0, sizeof *out);
     if (n != 4 && n != 8 && n != 16) return -1;
@@ -75,6 +75,13 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *
             slot[best] = c;
             slot[k++] = c + 1;
         }
+        if (order) /* decreasing order[], stable (insertion sort of at most 16) */
+            for (unsigned a = 1; a < k; a++) {
+                const uint32_t x = slot[a];
+                unsigned q = a;
+                for (; q > 0 && order[slot[q - 1]] < order[x]; q--) slot[q] = slot[q - 1];
+                slot[q] = x;
+            }
         uint32_t *wn = w + (size_t)wi * words;
         clear_node(wn, n);
         for (unsigned j = 0; j < k; j++) {

@@ -16,7 +16,9 @@
  *
  * Collapse (Wald et al. 2008): starting from a binary node's two children, the inner child
  * of largest surface area is replaced by its two children until N slots are filled or
- * only leaves remain; each remaining inner child becomes a wide node. Depth never exceeds
+ * only leaves remain; each remaining inner child becomes a wide node. A node's used slots
+ * come first, in occlusion-first order (occlusion.h: the any-hit kernels visit a node's
+ * children in slot order). Depth never exceeds
  * the binary depth (RS_BVH_MAX_DEPTH).
  */
 #ifndef RS_BVH_WIDE_H
@@ -51,9 +53,12 @@ static inline const uint32_t *rs_wbvh_node(const rs_wbvh *t, uint32_t k)
     return t->nodes + (size_t)k * RS_WNODE_WORDS(t->arity);
 }
 
-/* Collapses the binary tree nodes[0..node_count) into arity-n nodes (n = 4, 8 or 16).
+/* Collapses the binary tree nodes[0..node_count) into arity-n nodes (n = 4, 8 or 16). With
+   order (one value per binary node, or NULL) each node's slots are sorted by decreasing
+   order[] of the binary nodes they stand for (the scene gives the occlusion-first scores
+   of occlusion.h, the any-hit kernels' visit order); NULL keeps the collapse's order.
    Returns 0, or -1 if memory ran out (out then holds nothing to free). */
-int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, rs_wbvh *out);
+int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const float *order, rs_wbvh *out);
 
 /* Bytes the nodes of w take. */
 static inline size_t rs_wbvh_bytes(const rs_wbvh *w)

@@ -6,9 +6,10 @@
  * a node's substream is read W rays at a time; each group's ray data is gathered once and
  * tested against every child box of the node, and the survivors of each child are
  * compacted into that child's substream. One gather serves up to W box tests, where the
- * binary stream kernel gathers once per child visit. Children are then visited leaf
- * children first (their hits shrink tfar, or finish any-hit rays, before the inner
- * children are filtered), then the child with the most rays first.
+ * binary stream kernel gathers once per child visit. Closest hit then visits leaf
+ * children first (their hits shrink tfar before the inner children are filtered), then
+ * the child with the most rays; any hit visits them in slot order, occlusion-first (Ize
+ * & Hansen 2011, bvh/occlusion.h).
  *
  * Single-ray phase (Benthin, Wald, Woop, Ernst & Mark, "Combining Single and Packet-Ray
  * Tracing for Arbitrary Ray Distributions on the Intel MIC Architecture", TVCG 2012): a
@@ -42,26 +43,28 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
     for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
 }
 
-/* Visit order of a node's children, for closest and any hit alike (smallest key first;
-   measured in docs/performance.md): leaf children before inner ones, since their hits
-   shorten tfar (closest hit) or finish rays (any hit) before the inner children are
-   filtered; then the child with the most rays. (Closest hit once took the nearest mean
-   entry distance of the child's rays: the filter then summed every survivor's entry, which
-   cost more than the better order saved.) */
+/* Visit order of a node's children (smallest key first; measured in docs/performance.md).
+   Closest hit: leaf children before inner ones, since their hits shorten tfar before the
+   inner children are filtered; then the child with the most rays. (It once took the
+   nearest mean entry distance of the child's rays: the filter then summed every
+   survivor's entry, which cost more than the better order saved.) Children of as many
+   rays go in slot order. Any hit: slot order,
+   which the collapse made occlusion-first (bvh/occlusion.h: the child most likely to
+   finish its rays per unit of work first), for every ray of the stream alike. */
 typedef struct visit_key {
     int inner;
-    size_t rays;
+    size_t rank;
 } visit_key;
 
-static inline visit_key make_key(int leaf, size_t count)
+static inline visit_key make_key(int any, int leaf, size_t rays, int slot)
 {
-    return (visit_key){ !leaf, count };
+    return any ? (visit_key){ 0, (size_t)slot } : (visit_key){ !leaf, (size_t)(UINT32_MAX - rays) << 5 | (size_t)slot };
 }
 
 /* 1 if a is to be visited after b */
 static inline int key_after(visit_key a, visit_key b)
 {
-    return a.inner != b.inner ? a.inner > b.inner : a.rays < b.rays;
+    return a.inner != b.inner ? a.inner > b.inner : a.rank > b.rank;
 }
 
 /* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
@@ -186,7 +189,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 else if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
                 visit kv = { { nd->child[c], nd->count[c] }, pos, cnt[c], 0, w->finished };
-                visit_key kc = make_key(nd->count[c] > 0, cnt[c]);
+                visit_key kc = make_key(any, nd->count[c] > 0, cnt[c], c);
                 size_t q = k++;
                 while (q > 0 && key_after(kc, key[q - 1])) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
                 kids[q] = kv;

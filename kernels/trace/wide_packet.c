@@ -7,8 +7,8 @@
  * - the ray-by-ray path, for every other packet: W consecutive rays (2x2 pixels at W = 4,
  *   4x2 at W = 8, 4x4 at W = 16) with an active mask; every child box tested against the
  *   packet (one W-lane operation per child); the children some active ray hits visited
- *   nearest first by the smallest entry distance among their rays, each with the mask of
- *   the rays that hit it.
+ *   nearest first by the smallest entry distance among their rays (any hit: in slot
+ *   order, occlusion-first, bvh/occlusion.h), each with the mask of the rays that hit it.
  * The rays stay in registers from the root to the last leaf: no gathers and no
  * compaction, which is what coherent rays need; for incoherent rays the masks empty
  * quickly and the stream kernels are the better choice. Counters: a frustum test of a
@@ -91,10 +91,9 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 /* the packet's entry: the smallest entry distance among the rays that hit */
                 float tmin = vhmin(vsel(lanes_of(hb), te, vsplat(__builtin_inff())));
                 int k = sp++;
-                /* any hit: leaf children first (they can finish rays), then nearest */
-                int leaf = any && nd->count[c] > 0;
-                while (k > first && (leaf ? (stack[k - 1].count == 0 || stack[k - 1].t < tmin)
-                                          : ((!any || stack[k - 1].count == 0) && stack[k - 1].t < tmin))) {
+                /* closest hit: nearest first; any hit: slot order, occlusion-first
+                   (bvh/occlusion.h), the lowest slot on top */
+                while (k > first && (any || stack[k - 1].t < tmin)) {
                     stack[k] = stack[k - 1];
                     k--;
                 }
@@ -170,9 +169,10 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 }
                 if (!some) continue;
             }
-            /* nearest first (for any hit too: leaf children first was no faster) */
+            /* closest hit: nearest first; any hit: slot order, occlusion-first
+               (bvh/occlusion.h), the lowest slot on top */
             int k = sp++;
-            while (k > first && stack[k - 1].t < e.t) {
+            while (k > first && (any || stack[k - 1].t < e.t)) {
                 stack[k] = stack[k - 1];
                 k--;
             }
