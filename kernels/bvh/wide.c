@@ -84,17 +84,19 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
             }
         uint32_t *wn = w + (size_t)wi * words;
         clear_node(wn, n);
+        uint32_t child[16];
         for (unsigned j = 0; j < k; j++) {
             const rs_node *c = &nodes[slot[j]];
-            if (c->count > 0) {
-                set_slot(wn, n, j, c, c->index, c->count);
-            } else {
-                uint32_t nw = (uint32_t)used++;
-                set_slot(wn, n, j, c, nw, 0);
-                todo[ntodo++] = slot[j];
-                todo[ntodo++] = nw;
-            }
+            child[j] = c->count > 0 ? c->index : (uint32_t)used++;
+            set_slot(wn, n, j, c, child[j], c->count > 0 ? c->count : 0);
         }
+        /* the inner slots' subtrees laid out in slot order, depth first (the lowest slot's
+           nodes next): the order the kernels visit them in when nothing else decides */
+        for (unsigned j = k; j-- > 0;)
+            if (nodes[slot[j]].count == 0) {
+                todo[ntodo++] = slot[j];
+                todo[ntodo++] = child[j];
+            }
     }
     free(todo);
     out->nodes = w;

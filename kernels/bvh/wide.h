@@ -18,7 +18,9 @@
  * of largest surface area is replaced by its two children until N slots are filled or
  * only leaves remain; each remaining inner child becomes a wide node. A node's used slots
  * come first, in occlusion-first order (occlusion.h: the any-hit kernels visit a node's
- * children in slot order). Depth never exceeds
+ * children in slot order), and the subtrees of its inner slots are laid out depth first
+ * in slot order (the lowest slot's nodes right after the node's children), the order in
+ * which the kernels visit them when nothing else decides. Depth never exceeds
  * the binary depth (RS_BVH_MAX_DEPTH).
  */
 #ifndef RS_BVH_WIDE_H
