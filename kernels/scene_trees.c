@@ -100,30 +100,19 @@ const rs_node *rs_scene_binary(const rs_scene *cs)
     return b;
 }
 
-/* alpha(L) of bvh/occlusion.h for a leaf of the scene's triangles: each triangle of area A
-   meets a line through the leaf's box with probability 2A / SA(box). */
-static double leaf_hit(const void *ctx, const rs_node *leaf)
+/* The area of triangle l of a leaf of the scene (bvh/occlusion.h's scores). */
+static double tri_area(const void *ctx, const rs_node *leaf, uint32_t l)
 {
-    const rs_scene *s = ctx;
-    const double dx = (double)leaf->bmax[0] - leaf->bmin[0], dy = (double)leaf->bmax[1] - leaf->bmin[1],
-                 dz = (double)leaf->bmax[2] - leaf->bmin[2];
-    const double sa = 2.0 * (dx * dy + dy * dz + dz * dx);
-    double miss = 1.0;
-    for (uint32_t l = 0; l < leaf->count; l++) {
-        float p[9];
-        rs_tri_load(s, leaf->index, leaf->count, l, p);
-        double e1[3], e2[3];
-        for (int a = 0; a < 3; a++) {
-            e1[a] = (double)p[3 + a] - p[a];
-            e2[a] = (double)p[6 + a] - p[a];
-        }
-        const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
-                     cz = e1[0] * e2[1] - e1[1] * e2[0];
-        const double two_area = sqrt(cx * cx + cy * cy + cz * cz);
-        const double q = sa > 0.0 ? two_area / sa : 1.0; /* a box of no area: a hit if any */
-        miss *= q < 1.0 ? 1.0 - q : 0.0;
+    float p[9];
+    rs_tri_load(ctx, leaf->index, leaf->count, l, p);
+    double e1[3], e2[3];
+    for (int a = 0; a < 3; a++) {
+        e1[a] = (double)p[3 + a] - p[a];
+        e2[a] = (double)p[6 + a] - p[a];
     }
-    return 1.0 - miss;
+    const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
+                 cz = e1[0] * e2[1] - e1[1] * e2[0];
+    return 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
 }
 
 /* The wide tree of arity n, its slots in occlusion-first order (bvh/occlusion.h); without
@@ -131,7 +120,7 @@ static double leaf_hit(const void *ctx, const rs_node *leaf)
 static int collapse(const rs_scene *s, const rs_node *b, unsigned n, rs_wbvh *out)
 {
     float *score = malloc(s->node_count * sizeof *score);
-    if (score && rs_bvh_occlusion_scores(b, s->node_count, leaf_hit, s, score) != 0) {
+    if (score && rs_bvh_occlusion_scores(b, s->node_count, tri_area, s, score) != 0) {
         free(score);
         score = NULL;
     }

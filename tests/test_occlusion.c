@@ -2,8 +2,7 @@
  * follow the stated formulas on a hand-made tree (and stay in [0, 1] for a box of no
  * area and a NaN from the leaf callback); on procedural scenes every wide node of arity
  * 4, 8 and 16 holds its used slots first, in decreasing score of the binary subtrees they
- * stand for, scored here from the definition (each triangle hits a line through its leaf's
- * box with probability 2A / SA). The any-hit answers themselves are checked by
+ * stand for, scored here from the triangles' areas. The any-hit answers themselves are checked by
  * test_kernels and test_hard. */
 #include <math.h>
 #include <stdint.h>
@@ -24,18 +23,13 @@ static double sa_of(const float lo[3], const float hi[3])
 
 /* --- the formulas, on a hand-made tree ------------------------------------------------ */
 
-static const double table_alpha[5] = { 0, 0.5, 0, 0.25, 0.75 };
+/* the test's triangles: the areas of leaf k's triangles (k stored in the node's axis) */
+static const double table_area[5][3] = { { 0 }, { 0.75, 0.75 }, { 0 }, { 0.5 }, { 0.2, 0.2, 0.2 } };
 
-static double table_hit(const void *ctx, const rs_node *leaf)
+static double table_tri_area(const void *ctx, const rs_node *leaf, uint32_t l)
 {
-    (void)ctx;
-    return table_alpha[leaf->axis]; /* the test stores the leaf's number in axis */
-}
-
-static double odd_hit(const void *ctx, const rs_node *leaf)
-{
-    (void)ctx;
-    return leaf->axis == 1 ? NAN : 2.0;
+    const double (*area)[3] = ctx ? ctx : table_area;
+    return area[leaf->axis][l];
 }
 
 static rs_node box_node(float x0, float y0, float z0, float x1, float y1, float z1, uint32_t index, uint16_t count,
@@ -57,11 +51,13 @@ static void check_formulas(void)
                      box_node(1, 0, 0, 2, 1, 1, 3, 0, 2), box_node(1, 0, 0, 2, 1, 0.5f, 2, 1, 3),
                      box_node(1, 0, 0.5f, 2, 1, 1, 3, 3, 4) };
     float score[5];
-    ok(rs_bvh_occlusion_scores(n, 5, table_hit, NULL, score) == 0, "hand-made tree: scored");
+    ok(rs_bvh_occlusion_scores(n, 5, table_tri_area, NULL, score) == 0, "hand-made tree: scored");
     double a[5], c[5], want[5];
     for (int i = 4; i >= 0; i--) {
         if (n[i].count > 0) {
-            a[i] = table_alpha[i];
+            double miss = 1;
+            for (int l = 0; l < n[i].count; l++) miss *= 1 - 2 * table_area[i][l] / sa_of(n[i].bmin, n[i].bmax);
+            a[i] = 1 - miss;
             c[i] = n[i].count;
         } else {
             const int l = (int)n[i].index, r = l + 1;
@@ -79,41 +75,38 @@ static void check_formulas(void)
     for (int i = 0; i < 5; i++) good &= close_to(score[i], want[i]);
     ok(good, "hand-made tree: alpha / C as occlusion.h states (root %.6f, want %.6f; node 2 %.6f, want %.6f)",
        (double)score[0], want[0], (double)score[2], want[2]);
-    ok(close_to(score[4], 0.25) && close_to(score[3], 0.25),
-       "hand-made tree: leaves score alpha / triangles (%.3f, %.3f)", (double)score[3], (double)score[4]);
+    ok(close_to(score[1], 0.4375 / 2) && close_to(score[3], 0.25) && close_to(score[4], 0.271 / 3),
+       "hand-made tree: leaves score 1 - prod(1 - 2A / SA) over their triangles (%.4f, %.4f, %.4f)",
+       (double)score[1], (double)score[3], (double)score[4]);
 
-    /* a root box of no area (every child a point): p = 1, so alpha = 1 - (1 - 0)(1 - 1)
-       and C = 1 + 1 + 1 (1 - 1) = 2 with the sure leaf first; a NaN alpha counts as 0,
-       one above 1 as 1 */
-    rs_node p[3] = { box_node(1, 1, 1, 1, 1, 1, 1, 0, 0), box_node(1, 1, 1, 1, 1, 1, 0, 1, 1),
-                     box_node(1, 1, 1, 1, 1, 1, 1, 1, 2) };
-    float ps[3];
-    rs_bvh_occlusion_scores(p, 3, odd_hit, NULL, ps);
-    ok(ps[1] == 0.0f && ps[2] == 1.0f && ps[0] == 0.5f, "points, NaN and 2 from the leaf: scores %.3f %.3f %.3f",
-       (double)ps[0], (double)ps[1], (double)ps[2]);
+    /* a leaf whose triangle's area is NaN (no hit: alpha 0), a point box (a sure hit:
+       alpha 1), an area above half the box's surface (alpha 1); the root [0,1]^3 meets the
+       point with probability 0, so its alpha is 0 and C = 1 + 0 + 1 */
+    static const double odd_area[4][3] = { { 0 }, { NAN }, { 0.25 }, { 5.0 } };
+    rs_node p[4] = { box_node(0, 0, 0, 1, 1, 1, 1, 0, 0), box_node(0, 0, 0, 1, 1, 1, 0, 1, 1),
+                     box_node(1, 1, 1, 1, 1, 1, 1, 1, 2), box_node(0, 0, 0, 1, 1, 1, 2, 1, 3) };
+    float ps[4];
+    rs_bvh_occlusion_scores(p, 3, table_tri_area, odd_area, ps);
+    rs_bvh_occlusion_scores(p + 3, 1, table_tri_area, odd_area, ps + 3);
+    ok(ps[1] == 0.0f && ps[2] == 1.0f && ps[0] == 0.0f && ps[3] == 1.0f,
+       "NaN area, point box, oversized area: scores %.3f %.3f %.3f, root %.3f", (double)ps[1], (double)ps[2],
+       (double)ps[3], (double)ps[0]);
 }
 
 /* --- the wide trees of scenes ----------------------------------------------------------- */
 
-/* alpha(L) from the definition, for the scene's leaf. */
-static double scene_leaf_hit(const void *ctx, const rs_node *leaf)
+/* The area of the scene's triangle from its vertices (half the cross product's length). */
+static double scene_tri_area(const void *ctx, const rs_node *leaf, uint32_t l)
 {
-    const rs_scene *s = ctx;
-    const double sa = sa_of(leaf->bmin, leaf->bmax);
-    double miss = 1;
-    for (uint32_t l = 0; l < leaf->count; l++) {
-        float q[9];
-        rs_tri_load(s, leaf->index, leaf->count, l, q);
-        double u[3], v[3];
-        for (int k = 0; k < 3; k++) {
-            u[k] = (double)q[3 + k] - q[k];
-            v[k] = (double)q[6 + k] - q[k];
-        }
-        const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
-        const double hit = sa > 0 ? sqrt(x * x + y * y + z * z) / sa : 1;
-        miss *= hit < 1 ? 1 - hit : 0;
+    float q[9];
+    rs_tri_load(ctx, leaf->index, leaf->count, l, q);
+    double u[3], v[3];
+    for (int k = 0; k < 3; k++) {
+        u[k] = (double)q[3 + k] - q[k];
+        v[k] = (double)q[6 + k] - q[k];
     }
-    return 1 - miss;
+    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
+    return 0.5 * sqrt(x * x + y * y + z * z);
 }
 
 /* A subtree is known by the leaf-ordered triangles it holds, [lo, hi): distinct for
@@ -186,7 +179,7 @@ static void check_scene(const char *spec)
     float *score = malloc(nb * sizeof *score);
     uint32_t *lo = malloc(nb * sizeof *lo), *hi = malloc(nb * sizeof *hi);
     span_score *map = malloc(nb * sizeof *map);
-    rs_bvh_occlusion_scores(b, nb, scene_leaf_hit, s, score);
+    rs_bvh_occlusion_scores(b, nb, scene_tri_area, s, score);
     binary_spans(b, nb, lo, hi);
     for (size_t i = 0; i < nb; i++) map[i] = (span_score){ span_key(lo[i], hi[i]), score[i] };
     qsort(map, nb, sizeof *map, by_key);

@@ -17,7 +17,20 @@ static double clamp01(double x)
     return x > 1.0 ? 1.0 : x > 0.0 ? x : 0.0; /* NaN: 0 */
 }
 
-int rs_bvh_occlusion_scores(const rs_node *nodes, size_t node_count, rs_leaf_hit_fn leaf_hit, const void *ctx,
+/* alpha(L): each triangle of area A meets a line through the leaf's box with probability
+   2A / SA(box) (at most 1), independently; a box of no area holds a sure hit. */
+static double leaf_alpha(const rs_node *leaf, rs_tri_area_fn tri_area, const void *ctx)
+{
+    const double sa = box_sa(leaf);
+    double miss = 1.0;
+    for (uint32_t l = 0; l < leaf->count; l++) {
+        const double q = sa > 0.0 ? 2.0 * tri_area(ctx, leaf, l) / sa : 1.0;
+        miss *= q >= 1.0 ? 0.0 : q > 0.0 ? 1.0 - q : 1.0; /* a NaN area: no hit */
+    }
+    return 1.0 - miss;
+}
+
+int rs_bvh_occlusion_scores(const rs_node *nodes, size_t node_count, rs_tri_area_fn tri_area, const void *ctx,
                             float *score)
 {
     if (node_count == 0) return 0;
@@ -29,7 +42,7 @@ int rs_bvh_occlusion_scores(const rs_node *nodes, size_t node_count, rs_leaf_hit
         const rs_node *n = &nodes[i];
         double a, c;
         if (n->count > 0) {
-            a = clamp01(leaf_hit(ctx, n));
+            a = clamp01(leaf_alpha(n, tri_area, ctx));
             c = n->count;
         } else {
             const double sa = box_sa(n);

@@ -23,17 +23,18 @@
 #define RS_BVH_OCCLUSION_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "bvh.h"
 
-/* The probability that a line meeting the box of leaf (a node with count > 0) meets one of
-   its triangles (alpha(L) above), from the caller's triangles. */
-typedef double (*rs_leaf_hit_fn)(const void *ctx, const rs_node *leaf);
+/* The area of triangle l (0 <= l < leaf->count) of leaf (a node with count > 0), from the
+   caller's triangles. */
+typedef double (*rs_tri_area_fn)(const void *ctx, const rs_node *leaf, uint32_t l);
 
 /* score[i] = alpha / C of node i of the binary tree nodes[0..node_count) (children after
    their parent, as rs_bvh_build lays them out), in [0, 1]. Returns 0, or -1 if memory ran
    out (score then unset). */
-int rs_bvh_occlusion_scores(const rs_node *nodes, size_t node_count, rs_leaf_hit_fn leaf_hit, const void *ctx,
+int rs_bvh_occlusion_scores(const rs_node *nodes, size_t node_count, rs_tri_area_fn tri_area, const void *ctx,
                             float *score);
 
 #endif /* RS_BVH_OCCLUSION_H */
