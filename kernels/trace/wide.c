@@ -48,9 +48,10 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
    inner children are filtered; then the child with the most rays. (It once took the
    nearest mean entry distance of the child's rays: the filter then summed every
    survivor's entry, which cost more than the better order saved.) Children of as many
-   rays go in slot order. Any hit: slot order,
-   which the collapse made occlusion-first (bvh/occlusion.h: the child most likely to
-   finish its rays per unit of work first), for every ray of the stream alike. */
+   rays go in slot order (a stream has fewer than 2^32 rays, so rank keeps both). Any
+   hit: slot order, which the collapse made occlusion-first (bvh/occlusion.h: the child
+   most likely to finish its rays per unit of work first), for every ray of the stream
+   alike. */
 typedef struct visit_key {
     int inner;
     size_t rank;
