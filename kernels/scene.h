@@ -57,6 +57,21 @@ static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count
     for (int a = 0; a < 9; a++) p[a] = b[(size_t)a * count];
 }
 
+/* Area of triangle l of the leaf (first, count), in double (half its edges' cross product). */
+static inline double rs_tri_area(const rs_scene *s, uint32_t first, uint32_t count, uint32_t l)
+{
+    float p[9];
+    rs_tri_load(s, first, count, l, p);
+    double e1[3], e2[3];
+    for (int a = 0; a < 3; a++) {
+        e1[a] = (double)p[3 + a] - p[a];
+        e2[a] = (double)p[6 + a] - p[a];
+    }
+    const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
+                 cz = e1[0] * e2[1] - e1[1] * e2[0];
+    return 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
+}
+
 /* Workspace of the stream and wide kernels per ray in flight (bytes, per thread): the
    stream's records and a substream pool of 4 entries per ray (trace/workspace.h, which
    checks this figure against its layout; the pool grows only if a walk needs more). */

@@ -12,7 +12,6 @@
  * One lock guards both; kernels get the trees through rs_trace_cfg, resolved by api.c
  * before any ray is traced, so no tree is dropped while a kernel could read it. */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
-#include <math.h>
 #include <stdlib.h>
 
 #include "bvh/occlusion.h"
@@ -103,16 +102,7 @@ const rs_node *rs_scene_binary(const rs_scene *cs)
 /* The area of triangle l of a leaf of the scene (bvh/occlusion.h's scores). */
 static double tri_area(const void *ctx, const rs_node *leaf, uint32_t l)
 {
-    float p[9];
-    rs_tri_load(ctx, leaf->index, leaf->count, l, p);
-    double e1[3], e2[3];
-    for (int a = 0; a < 3; a++) {
-        e1[a] = (double)p[3 + a] - p[a];
-        e2[a] = (double)p[6 + a] - p[a];
-    }
-    const double cx = e1[1] * e2[2] - e1[2] * e2[1], cy = e1[2] * e2[0] - e1[0] * e2[2],
-                 cz = e1[0] * e2[1] - e1[1] * e2[0];
-    return 0.5 * sqrt(cx * cx + cy * cy + cz * cz);
+    return rs_tri_area(ctx, leaf->index, leaf->count, l);
 }
 
 /* The wide tree of arity n, its slots in occlusion-first order (bvh/occlusion.h); without

@@ -95,18 +95,10 @@ static void check_formulas(void)
 
 /* --- the wide trees of scenes ----------------------------------------------------------- */
 
-/* The area of the scene's triangle from its vertices (half the cross product's length). */
+/* The area of the scene's triangle (scene.h). */
 static double scene_tri_area(const void *ctx, const rs_node *leaf, uint32_t l)
 {
-    float q[9];
-    rs_tri_load(ctx, leaf->index, leaf->count, l, q);
-    double u[3], v[3];
-    for (int k = 0; k < 3; k++) {
-        u[k] = (double)q[3 + k] - q[k];
-        v[k] = (double)q[6 + k] - q[k];
-    }
-    const double x = u[1] * v[2] - u[2] * v[1], y = u[2] * v[0] - u[0] * v[2], z = u[0] * v[1] - u[1] * v[0];
-    return 0.5 * sqrt(x * x + y * y + z * z);
+    return rs_tri_area(ctx, leaf->index, leaf->count, l);
 }
 
 /* A subtree is known by the leaf-ordered triangles it holds, [lo, hi): distinct for
