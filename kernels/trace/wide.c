@@ -97,11 +97,15 @@ static size_t drop_finished(const stream_ws *w, int32_t *in, size_t n)
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         vint word = vgatheri((const int32_t *)w->done, idx >> 5); /* ray indices are >= 0 */
         vmask live = (((word >> (idx & 31)) & 1) == 0) & lanes;
-        if (RS_HW_COMPRESS) { /* writes only the kept entries, at or before this group */
+        if (RS_HW_COMPRESS || i + RS_W <= n) {
+            /* the hardware compress writes only the kept entries, at or before this group;
+               the portable one stores all W lanes at in + k, k <= i, which stays inside
+               in[0, n) unless this is a last, partial group */
             k += vcompress(in + k, idx, vmovemask(live));
         } else {
-            /* through a buffer: the portable compress stores all W lanes, and past the last
-               group they would overwrite the next substream of the pool */
+            /* through a buffer: past the last group the W lanes would overwrite the next
+               substream of the pool (a variable-length copy for every group took 4 % of the
+               forest's any-hit instructions) */
             int32_t kept[RS_W];
             unsigned c = vcompress(kept, idx, vmovemask(live));
             memcpy(in + k, kept, c * sizeof(int32_t));

@@ -9,12 +9,12 @@
 #include "workspace.h"
 #include "wnode.h"
 
-/* Number of used child slots (unused ones have lo > hi and come last). */
+/* Number of used child slots (unused ones have lo > hi and come last): the slots before
+   the first unused one, from one compare of the rows. */
 static inline int children_used(const wnode *nd)
 {
-    int k = 0;
-    while (k < RS_W && nd->plane[PLANE_LO_X][k] <= nd->plane[PLANE_HI_X][k]) k++;
-    return k;
+    const unsigned used = vmovemask(vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]));
+    return __builtin_ctz(~used); /* vmovemask sets bits below W only, so ~used has bit W */
 }
 
 /* Where a node's filter writes: child c's survivors to out + c * stride, their count to
