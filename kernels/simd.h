@@ -226,17 +226,19 @@ static inline unsigned vcompress_portable(int32_t *out, vint v, unsigned bits)
 #if (RS_W == 8 || RS_W == 4) && defined(__AVX2__) && !defined(__AVX512VL__)
 /* Compaction without a compress instruction (AVX2): the kept lanes moved to the front by
    one lane permutation, its indices from a table of every lane subset, then one store.
-   Entry b packs, 3 bits each from the lowest, the indices of the set bits of b in order
-   (so that permutation lane k takes the k-th kept lane); built by the preprocessor. */
+   Entry b holds, a byte each from the lowest, the indices of the set bits of b in order
+   (so that permutation lane k takes the k-th kept lane), read with one zero-extending
+   load (2 KB; it once packed 3 bits an index into 1 KB, which took a broadcast, a shift
+   and a mask more per compaction); built by the preprocessor. */
 #define RS_POP8(x) (((x) & 1) + (((x) >> 1) & 1) + (((x) >> 2) & 1) + (((x) >> 3) & 1) + \
                     (((x) >> 4) & 1) + (((x) >> 5) & 1) + (((x) >> 6) & 1) + (((x) >> 7) & 1))
-#define RS_CPB(b, i) ((((b) >> (i)) & 1) ? (uint32_t)(i) << (3 * RS_POP8((b) & ((1u << (i)) - 1u))) : 0u)
+#define RS_CPB(b, i) ((((b) >> (i)) & 1) ? (uint64_t)(i) << (8 * RS_POP8((b) & ((1u << (i)) - 1u))) : 0u)
 #define RS_CPE(b) (RS_CPB(b, 0) | RS_CPB(b, 1) | RS_CPB(b, 2) | RS_CPB(b, 3) | RS_CPB(b, 4) | RS_CPB(b, 5) | \
                    RS_CPB(b, 6) | RS_CPB(b, 7))
 #define RS_CP4(b) RS_CPE(b), RS_CPE((b) + 1), RS_CPE((b) + 2), RS_CPE((b) + 3)
 #define RS_CP16(b) RS_CP4(b), RS_CP4((b) + 4), RS_CP4((b) + 8), RS_CP4((b) + 12)
 #define RS_CP64(b) RS_CP16(b), RS_CP16((b) + 16), RS_CP16((b) + 32), RS_CP16((b) + 48)
-static const uint32_t rs_compress_perm[256] = { RS_CP64(0), RS_CP64(64), RS_CP64(128), RS_CP64(192) };
+static const uint64_t rs_compress_idx[256] = { RS_CP64(0), RS_CP64(64), RS_CP64(128), RS_CP64(192) };
 #endif
 
 /* Compaction with the hardware compress-store (AVX-512F, and AVX-512VL for 4 and 8 lanes)
@@ -255,15 +257,11 @@ static inline unsigned vcompress(int32_t *out, vint v, unsigned bits)
     _mm_mask_compressstoreu_epi32(out, (__mmask8)bits, (__m128i)v);
     return (unsigned)__builtin_popcount(bits);
 #elif RS_W == 8 && defined(__AVX2__)
-    const __m256i sel = _mm256_and_si256(_mm256_srlv_epi32(_mm256_set1_epi32((int)rs_compress_perm[bits & 255u]),
-                                                           _mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21)),
-                                         _mm256_set1_epi32(7));
+    const __m256i sel = _mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)&rs_compress_idx[bits & 255u]));
     _mm256_storeu_si256((__m256i *)out, _mm256_permutevar8x32_epi32((__m256i)v, sel));
     return (unsigned)__builtin_popcount(bits & 255u);
 #elif RS_W == 4 && defined(__AVX2__)
-    const __m128i sel = _mm_and_si128(_mm_srlv_epi32(_mm_set1_epi32((int)rs_compress_perm[bits & 15u]),
-                                                     _mm_setr_epi32(0, 3, 6, 9)),
-                                      _mm_set1_epi32(7));
+    const __m128i sel = _mm_cvtepu8_epi32(_mm_cvtsi32_si128((int)(uint32_t)rs_compress_idx[bits & 15u]));
     _mm_storeu_si128((__m128i *)out, (__m128i)_mm_permutevar_ps((__m128)v, sel));
     return (unsigned)__builtin_popcount(bits & 15u);
 #else

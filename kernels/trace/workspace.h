@@ -153,8 +153,11 @@ static int pool_reserve(stream_ws *w, size_t top, size_t need)
    default stream size, so the gathers of a group otherwise wait on memory). */
 static inline void prefetch_records(const stream_ws *w, const int32_t *in, size_t i, size_t n)
 {
-    const size_t e = i + RS_W < n ? i + RS_W : n;
-    for (; i < e; i++) __builtin_prefetch(ws_rec(w, in[i], REC_OX));
+    if (i + RS_W <= n) { /* a whole group: a loop of constant count, unrolled (three instructions a ray) */
+        for (int k = 0; k < RS_W; k++) __builtin_prefetch(ws_rec(w, in[i + (size_t)k], REC_OX));
+        return;
+    }
+    for (; i < n; i++) __builtin_prefetch(ws_rec(w, in[i], REC_OX));
 }
 
 /* Ray j's new closest hit (scaled t, u, v, primitive): its tfar becomes t, or -inf for any
