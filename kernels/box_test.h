@@ -82,6 +82,21 @@ typedef struct box_mode {
         }                                                                                         \
     } while (0)
 
+/* RS_FOLD_FLAG for both flags of a box_mode: call is evaluated four times, with the
+   enumerators R_ (robust) and N_ (nonneg) constants, so that a filter's loop over children
+   holds only the registers of its own formula (the robust test's branch inside the loop
+   kept both formulas' ray data live, and spilled it). */
+#define RS_FOLD_MODE(robust, nonneg, call)                                                        \
+    do {                                                                                          \
+        if (robust) {                                                                             \
+            if (nonneg) { enum { R_ = 1, N_ = 1 }; call; }                                        \
+            else { enum { R_ = 1, N_ = 0 }; call; }                                               \
+        } else {                                                                                  \
+            if (nonneg) { enum { R_ = 0, N_ = 1 }; call; }                                        \
+            else { enum { R_ = 0, N_ = 0 }; call; }                                               \
+        }                                                                                         \
+    } while (0)
+
 /* The box_ray of the prepared rays r with the segment's end tfar. */
 static inline box_ray box_ray_of(const vray *r, vfloat tfar)
 {
@@ -119,6 +134,17 @@ static inline box_sides box_sides_signed(box_bounds b, vmask nx, vmask ny, vmask
 {
     return (box_sides){ vsel(nx, b.x1, b.x0), vsel(nx, b.x0, b.x1), vsel(ny, b.y1, b.y0),
                         vsel(ny, b.y0, b.y1), vsel(nz, b.z1, b.z0), vsel(nz, b.z0, b.z1) };
+}
+
+/* box_sides_signed with the sides chosen by the sign bits of the inverse direction ix, iy,
+   iz themselves (vsel_sign: no mask registers, which the wide filter's child loop spilled).
+   The same sides for every valid ray: its inverse direction is never NaN or -0 (a finite
+   direction component gives a finite nonzero or an infinite inverse, ray.h), so its sign
+   bit is set exactly where it is < 0. */
+static inline box_sides box_sides_sign(box_bounds b, vfloat ix, vfloat iy, vfloat iz)
+{
+    return (box_sides){ vsel_sign(ix, b.x1, b.x0), vsel_sign(ix, b.x0, b.x1), vsel_sign(iy, b.y1, b.y0),
+                        vsel_sign(iy, b.y0, b.y1), vsel_sign(iz, b.z1, b.z0), vsel_sign(iz, b.z0, b.z1) };
 }
 
 /* The slab test (box_slabs): lanes whose segment meets the box; *tentry receives the

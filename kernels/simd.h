@@ -31,6 +31,7 @@ typedef int vmask; /* 0 or 1 */
 #define VLANE(v, i) (v)
 static inline vfloat vsel(vmask m, vfloat a, vfloat b) { return m ? a : b; }
 static inline vint vseli(vmask m, vint a, vint b) { return m ? a : b; }
+static inline vfloat vsel_sign(vfloat s, vfloat a, vfloat b) { return __builtin_signbit(s) ? a : b; }
 static inline int vany(vmask m) { return m != 0; }
 static inline int vall(vmask m) { return m != 0; }
 static inline unsigned vmovemask(vmask m) { return m ? 1u : 0u; }
@@ -64,6 +65,24 @@ static inline vfloat vsel(vmask m, vfloat a, vfloat b)
     return (vfloat)_mm_mask_blend_ps(_mm_movepi32_mask((__m128i)m), (__m128)b, (__m128)a);
 #else
     return (vfloat)((m & (vint)a) | (~m & (vint)b));
+#endif
+}
+/* Lane-wise (sign bit of s set) ? a : b: one blend that reads the sign bits of s itself,
+   so no mask register is held for it (vblendvps; a mask blend with AVX-512). */
+static inline vfloat vsel_sign(vfloat s, vfloat a, vfloat b)
+{
+#if RS_W == 16 && defined(__AVX512DQ__)
+    return (vfloat)_mm512_mask_blend_ps(_mm512_movepi32_mask((__m512i)s), (__m512)b, (__m512)a);
+#elif RS_W == 8 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vfloat)_mm256_mask_blend_ps(_mm256_movepi32_mask((__m256i)s), (__m256)b, (__m256)a);
+#elif RS_W == 4 && defined(__AVX512DQ__) && defined(__AVX512VL__)
+    return (vfloat)_mm_mask_blend_ps(_mm_movepi32_mask((__m128i)s), (__m128)b, (__m128)a);
+#elif RS_W == 8 && defined(__AVX__)
+    return (vfloat)_mm256_blendv_ps((__m256)b, (__m256)a, (__m256)s);
+#elif RS_W == 4 && defined(__SSE4_1__)
+    return (vfloat)_mm_blendv_ps((__m128)b, (__m128)a, (__m128)s);
+#else
+    return vsel((vint)s < 0, a, b);
 #endif
 }
 static inline vint vseli(vmask m, vint a, vint b)

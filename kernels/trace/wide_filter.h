@@ -27,17 +27,16 @@ typedef struct child_streams {
 
 /* Tests one gathered group r (lanes in bits `lanes`, ray indices idx) against the nc
    children of node nd and appends each child's survivors to its substream (see
-   filter_children); the mode's flags are constants in each call (RS_FOLD_FLAG). */
+   filter_children); the mode's flags are constants in each call (RS_FOLD_MODE). */
 static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lanes, const box_ray *r,
                                 child_streams o, box_mode mode)
 {
-    vmask nx = r->ix < 0.0f, ny = r->iy < 0.0f, nz = r->iz < 0.0f;
     for (int c = 0; c < nc; c++) {
         const box_bounds b = { vsplat(nd->plane[PLANE_LO_X][c]), vsplat(nd->plane[PLANE_LO_Y][c]),
                                vsplat(nd->plane[PLANE_LO_Z][c]), vsplat(nd->plane[PLANE_HI_X][c]),
                                vsplat(nd->plane[PLANE_HI_Y][c]), vsplat(nd->plane[PLANE_HI_Z][c]) };
         vfloat te, tx;
-        box_slabs(r, box_sides_signed(b, nx, ny, nz), mode, &te, &tx);
+        box_slabs(r, box_sides_sign(b, r->ix, r->iy, r->iz), mode, &te, &tx);
         unsigned hit = vle_bits(te, tx, lanes);
         o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], idx, hit);
     }
@@ -115,13 +114,13 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
         /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
         const int nonneg = vall(tnear >= 0.0f);
         if (m * nc <= RS_W && nc > 1) {
-            RS_FOLD_FLAG(nonneg, filter_pairs(nd, nc, m, idx, &g, o, (box_mode){ robust, B_ }));
+            RS_FOLD_MODE(robust, nonneg, filter_pairs(nd, nc, m, idx, &g, o, (box_mode){ R_, N_ }));
             RS_COUNT(st, box_ops, 1);
             RS_COUNT(st, box_issued, RS_W);
             RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
             continue;
         }
-        RS_FOLD_FLAG(nonneg, filter_group(nd, nc, idx, lane_bits, &g, o, (box_mode){ robust, B_ }));
+        RS_FOLD_MODE(robust, nonneg, filter_group(nd, nc, idx, lane_bits, &g, o, (box_mode){ R_, N_ }));
         RS_COUNT(st, box_ops, nc);
         RS_COUNT(st, box_issued, (size_t)nc * RS_W);
         RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
