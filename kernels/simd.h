@@ -103,9 +103,13 @@ static inline unsigned vmovemask(vmask m)
 #if RS_W == 16 && defined(__AVX512DQ__)
     return (unsigned)_mm512_movepi32_mask((__m512i)m);
 #elif RS_W == 8 && defined(__AVX__)
-    return (unsigned)_mm256_movemask_ps((__m256)m);
+    const unsigned r = (unsigned)_mm256_movemask_ps((__m256)m);
+    if (r > 255u) __builtin_unreachable(); /* what GCC does not know: the masks' `& 255`s fold */
+    return r;
 #elif RS_W == 4 && defined(__SSE__)
-    return (unsigned)_mm_movemask_ps((__m128)m);
+    const unsigned r = (unsigned)_mm_movemask_ps((__m128)m);
+    if (r > 15u) __builtin_unreachable();
+    return r;
 #else
     unsigned r = 0;
     for (int i = 0; i < RS_W; i++) r |= (unsigned)(m[i] < 0) << i;

@@ -17,12 +17,10 @@ static inline int children_used(const wnode *nd)
     return __builtin_ctz(~used); /* vmovemask sets bits below W only, so ~used has bit W */
 }
 
-/* Where a node's filter writes: child c's survivors to out + c * stride, their count to
-   cnt[c]. */
+/* Where a node's filter writes: child c's next survivor to end[c] (its substream begins
+   at out + c * stride; filter_children turns the ends into counts). */
 typedef struct child_streams {
-    int32_t *out;
-    size_t stride;
-    size_t *cnt;
+    int32_t **end;
 } child_streams;
 
 /* Tests one gathered group r (lanes in bits `lanes`, ray indices idx) against the nc
@@ -38,7 +36,7 @@ static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lane
         vfloat te, tx;
         box_slabs(r, box_sides_sign(b, r->ix, r->iy, r->iz), mode, &te, &tx);
         unsigned hit = vle_bits(te, tx, lanes);
-        o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], idx, hit);
+        o.end[c] += vcompress(o.end[c], idx, hit);
     }
 }
 
@@ -78,7 +76,7 @@ static inline void filter_pairs(const wnode *nd, int nc, int m, vint idx, const 
     for (int k = 0; k < m; k++) lanes_c |= 1u << (k * nc);
     for (int c = 0; c < nc; c++, lanes_c <<= 1) {
         const unsigned h = hit & lanes_c;
-        o.cnt[c] += vcompress(o.out + (size_t)c * o.stride + o.cnt[c], pidx, h);
+        o.end[c] += vcompress(o.end[c], pidx, h);
     }
 }
 
@@ -89,7 +87,8 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
                             size_t n, int32_t *out, size_t stride, size_t *cnt, int robust, rs_stats *st)
 {
     const vint iota = viota();
-    for (int c = 0; c < nc; c++) cnt[c] = 0;
+    int32_t *end[RS_W];
+    for (int c = 0; c < nc; c++) end[c] = out + (size_t)c * stride;
     for (size_t i = 0; i < n; i += RS_W) {
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vmask lanes = iota < m;
@@ -110,7 +109,7 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
             ox = oy = oz = vsplat(0.0f);
         }
         const box_ray g = { ox, oy, oz, ix, iy, iz, oix, oiy, oiz, tnear, tfar };
-        const child_streams o = { out, stride, cnt };
+        const child_streams o = { end };
         /* the idle lanes copy lane 0's ray, so "every lane" is "every ray of the group" */
         const int nonneg = vall(tnear >= 0.0f);
         if (m * nc <= RS_W && nc > 1) {
@@ -125,6 +124,7 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
         RS_COUNT(st, box_issued, (size_t)nc * RS_W);
         RS_COUNT(st, box_active, (size_t)nc * (size_t)m);
     }
+    for (int c = 0; c < nc; c++) cnt[c] = (size_t)(end[c] - (out + (size_t)c * stride));
 }
 
 #endif /* RS_TRACE_WIDE_FILTER_H */
