@@ -48,24 +48,14 @@ static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
    inner children are filtered; then the child with the most rays. (It once took the
    nearest mean entry distance of the child's rays: the filter then summed every
    survivor's entry, which cost more than the better order saved.) Children of as many
-   rays go in slot order (a stream has fewer than 2^32 rays, so rank keeps both). Any
-   hit: slot order, which the collapse made occlusion-first (bvh/occlusion.h: the child
-   most likely to finish its rays per unit of work first), for every ray of the stream
-   alike. */
-typedef struct visit_key {
-    int inner;
-    size_t rank;
-} visit_key;
-
-static inline visit_key make_key(int any, int leaf, size_t rays, int slot)
+   rays go in slot order. The key is one integer, inner child << 63 | (2^32 - 1 - rays)
+   << 5 | slot (a stream has fewer than 2^32 rays), so that its low 5 bits name the child
+   and a sort moves integers, not visits. Any hit: slot order, which the collapse made
+   occlusion-first (bvh/occlusion.h: the child most likely to finish its rays per unit of
+   work first), for every ray of the stream alike; no key is needed. */
+static inline uint64_t closest_key(int leaf, size_t rays, int slot)
 {
-    return any ? (visit_key){ 0, (size_t)slot } : (visit_key){ !leaf, (size_t)(UINT32_MAX - rays) << 5 | (size_t)slot };
-}
-
-/* 1 if a is to be visited after b */
-static inline int key_after(visit_key a, visit_key b)
-{
-    return a.inner != b.inner ? a.inner > b.inner : a.rank > b.rank;
+    return (uint64_t)!leaf << 63 | (uint64_t)(UINT32_MAX - rays) << 5 | (uint64_t)slot;
 }
 
 /* A pending visit: a subtree and its substream pool[off, off+len); release is the pool
@@ -185,29 +175,34 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                smallest key is visited first). */
             const int pack = top + (size_t)(nc + RS_W) * stride > w->pool_cap;
             size_t pos = top, k = 0;
-            visit kids[RS_W];
-            visit_key key[RS_W];
+            visit kids[RS_W]; /* by slot */
+            uint64_t key[RS_W]; /* closest hit: the children's keys, decreasing; any hit: their slots, increasing */
             for (int c = 0; c < nc; c++) {
                 if (cnt[c] == 0) continue;
                 if (!pack)
                     pos = top + (size_t)c * stride;
                 else if (pos != top + (size_t)c * stride)
                     memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
-                visit kv = { { nd->child[c], nd->count[c] }, pos, cnt[c], 0, w->finished };
-                visit_key kc = make_key(any, nd->count[c] > 0, cnt[c], c);
-                size_t q = k++;
-                while (q > 0 && key_after(kc, key[q - 1])) { kids[q] = kids[q - 1]; key[q] = key[q - 1]; q--; }
-                kids[q] = kv;
-                key[q] = kc;
+                kids[c] = (visit){ { nd->child[c], nd->count[c] }, pos, cnt[c], 0, w->finished };
+                if (any) {
+                    key[k++] = (uint64_t)c;
+                } else {
+                    const uint64_t kc = closest_key(nd->count[c] > 0, cnt[c], c);
+                    size_t q = k++;
+                    while (q > 0 && kc > key[q - 1]) { key[q] = key[q - 1]; q--; }
+                    key[q] = kc;
+                }
                 pos += cnt[c];
             }
             if (!pack) pos = top + (size_t)nc * stride;
+            /* pushed largest key first (any hit: the highest slot), so the smallest is on top */
             for (size_t q = 0; q < k; q++) {
-                kids[q].release = pos;
-                stack[sp++] = kids[q];
+                visit *u = &kids[key[any ? k - 1 - q : q] & 31];
+                u->release = pos;
+                stack[sp++] = *u;
             }
             /* and the one visited right now, which nobody has asked for yet */
-            if (k > 0) prefetch_ref(s, t, kids[k - 1].ref);
+            if (k > 0) prefetch_ref(s, t, stack[sp - 1].ref);
         }
         free(stack);
     }
