@@ -200,7 +200,7 @@ typedef struct rs_options {
 } rs_options;
 
 /* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
-#define RS_SINGLE_BELOW_DEFAULT 2
+#define RS_SINGLE_BELOW_DEFAULT 1
 /* Smallest stream size a scene chooses (65,536 rays: the paper's 64x64-pixel tiles at
    16 spp; docs/performance.md), and the largest (2^20 rays). */
 #define RS_STREAM_SIZE_DEFAULT 65536
