@@ -71,12 +71,8 @@ static inline vfloat vsel(vmask m, vfloat a, vfloat b)
    so no mask register is held for it (vblendvps; a mask blend with AVX-512). */
 static inline vfloat vsel_sign(vfloat s, vfloat a, vfloat b)
 {
-#if RS_W == 16 && defined(__AVX512DQ__)
-    return (vfloat)_mm512_mask_blend_ps(_mm512_movepi32_mask((__m512i)s), (__m512)b, (__m512)a);
-#elif RS_W == 8 && defined(__AVX512DQ__) && defined(__AVX512VL__)
-    return (vfloat)_mm256_mask_blend_ps(_mm256_movepi32_mask((__m256i)s), (__m256)b, (__m256)a);
-#elif RS_W == 4 && defined(__AVX512DQ__) && defined(__AVX512VL__)
-    return (vfloat)_mm_mask_blend_ps(_mm_movepi32_mask((__m128i)s), (__m128)b, (__m128)a);
+#if (RS_W == 16 && defined(__AVX512DQ__)) || (RS_W <= 8 && defined(__AVX512DQ__) && defined(__AVX512VL__))
+    return vsel((vmask)s, a, b); /* vsel's mask blend reads only the sign bits */
 #elif RS_W == 8 && defined(__AVX__)
     return (vfloat)_mm256_blendv_ps((__m256)b, (__m256)a, (__m256)s);
 #elif RS_W == 4 && defined(__SSE4_1__)
