@@ -18,7 +18,13 @@ endif
 # snprintf truncation into fixed buffers is intended (bounded messages and paths).
 WARN     := -Wall -Wextra -Werror -Wno-format-truncation
 OPENMP  ?= -fopenmp
-BASEFLAGS := -march=$(ARCH) $(OPT) -g -fPIC $(OPENMP) $(SAN)
+# -g without GCC's variable-tracking assignments: line tables and types as before, the same
+# code (the objects' .text compared byte for byte), and half the compile time of the kernels
+# (wide_packet.c at W = 16 with the counters: 11.6 -> 5.3 s at -O3, 10.1 -> 5.1 s at the
+# sanitizers' -O1); only the locations of variables in optimised code get coarser. Clang
+# (the fuzz build) has no such pass and no such flag.
+DEBUG   ?= -g $(if $(findstring clang,$(CC)),,-fno-var-tracking-assignments)
+BASEFLAGS := -march=$(ARCH) $(OPT) $(DEBUG) -fPIC $(OPENMP) $(SAN)
 # Kernels: no FMA contraction, IEEE semantics (NaN and signed zero matter); see kernels/simd.h.
 # -Wno-psabi: 32/64-byte vectors passed between static functions on targets without AVX
 # only change an internal calling convention (the compiler splits them); nothing crosses the API.
@@ -117,7 +123,13 @@ deps:
 # W = 16 objects ask for 512-bit code: with -march=native on recent Intel cores GCC prefers
 # 256-bit vectors and splits the 16-lane operations (measured: the stream kernel at W = 16
 # ran at half speed, 3.5 against 6.9 Mrays/s on conference diffuse rays, one thread).
-KFLAGS_W16 := -mprefer-vector-width=512
+# Where the target has no 512-bit vectors (AVX-512F), GCC emulates the 16-lane vectors with
+# narrower ones: those kernels run for the tests and are never timed (the bench skips
+# them), so -O3 builds them at -O2 there (wide.c at W = 16: 16.0 -> 4.9 s to compile; the
+# W = 16 objects were 140 of the build's 245 CPU seconds). Same answers: no fast-math,
+# no FMA contraction, the same IEEE operations in the same order.
+HAVE_512 := $(shell $(CC) -march=$(ARCH) -dM -E - </dev/null 2>/dev/null | grep -c '__AVX512F__')
+KFLAGS_W16 := -mprefer-vector-width=512 $(if $(filter 0,$(HAVE_512)),$(if $(filter -O3,$(OPT)),-O2))
 define width_rules
 $(BUILD)/lib/%_w$(1).o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $$(@D)
@@ -194,10 +206,11 @@ test: deps
 TEST_FUZZ_SECONDS ?= 15
 
 # Widths the target cannot run natively still build and run: a baseline x86-64 build (no
-# AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path).
+# AVX: 8- and 16-lane vectors are split by the compiler, compaction takes the portable path),
+# at -O1: its tests check answers, never speed, and it compiles a quarter faster than -O2.
 PORTABLE_TESTS := test_filter_stats test_scalar test_kernels test_frustum
 test-portable:
-	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-portable ARCH=x86-64 OPT=-O2 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
+	@$(MAKE) --no-print-directory -j$(JOBS) BUILD=build-portable ARCH=x86-64 OPT=-O1 $(PORTABLE_TESTS:%=build-portable/tests/%) build-portable/raysift
 	RAYSIFT_FAST=1 RAYSIFT=$(abspath build-portable/raysift) prove --exec '' $(PORTABLE_TESTS:%=build-portable/tests/%)
 
 test-unit: all

@@ -2,7 +2,8 @@
 # ray/hit file readers, and every kernel fed arbitrary ray bits. Built without OpenMP (its
 # pragmas then run sequentially) and with ASan + UBSan. `make fuzz` runs each target for
 # FUZZ_SECONDS, starting from seeds made at run time, and first replays every input kept
-# in tests/fuzz/regress/TARGET/ (inputs that once crashed: regression tests).
+# in tests/fuzz/regress/TARGET/ (inputs that once crashed: regression tests); JOBS targets
+# at a time.
 FUZZ_CC      ?= clang-14
 FUZZ_CXX     ?= clang++-14
 FUZZ_SECONDS ?= 60
@@ -31,4 +32,4 @@ fuzz-deps:
 fuzz: fuzz-deps
 	@$(MAKE) --no-print-directory -j$(JOBS) all
 	@$(MAKE) --no-print-directory $(FUZZ_TARGETS:%=$(FUZZ_DIR)/%)
-	@sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(BUILD)/raysift $(FUZZ_TARGETS)
+	@FUZZ_JOBS=$(JOBS) sh tests/fuzz/run.sh $(FUZZ_DIR) $(FUZZ_SECONDS) $(BUILD)/raysift $(FUZZ_TARGETS)
