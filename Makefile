@@ -123,13 +123,7 @@ deps:
 # W = 16 objects ask for 512-bit code: with -march=native on recent Intel cores GCC prefers
 # 256-bit vectors and splits the 16-lane operations (measured: the stream kernel at W = 16
 # ran at half speed, 3.5 against 6.9 Mrays/s on conference diffuse rays, one thread).
-# Where the target has no 512-bit vectors (AVX-512F), GCC emulates the 16-lane vectors with
-# narrower ones: those kernels run for the tests and are never timed (the bench skips
-# them), so -O3 builds them at -O2 there (wide.c at W = 16: 16.0 -> 4.9 s to compile; the
-# W = 16 objects were 140 of the build's 245 CPU seconds). Same answers: no fast-math,
-# no FMA contraction, the same IEEE operations in the same order.
-HAVE_512 := $(shell $(CC) -march=$(ARCH) -dM -E - </dev/null 2>/dev/null | grep -c '__AVX512F__')
-KFLAGS_W16 := -mprefer-vector-width=512 $(if $(filter 0,$(HAVE_512)),$(if $(filter -O3,$(OPT)),-O2))
+KFLAGS_W16 := -mprefer-vector-width=512
 define width_rules
 $(BUILD)/lib/%_w$(1).o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $$(@D)
