@@ -1,7 +1,8 @@
 /* One leaf against W rays, shared by the stream and packet kernels: each triangle of the
  * leaf is tested against the active lanes (one W-wide ray/triangle operation each), and
  * the closest hit so far (t, u, v, prim) and the lanes' tfar are updated in registers;
- * for any-hit a hit lane's tfar becomes -inf, so it takes no further hit. */
+ * for any-hit a hit lane's tfar becomes -inf, so it takes no further hit, and leaves the
+ * leaf's remaining triangles (the leaf ends when every lane has its hit). */
 #ifndef RS_LEAF_H
 #define RS_LEAF_H
 
@@ -47,6 +48,11 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
         best->prim = vseli(h, vspliti((int32_t)s->tri_prim[k]), best->prim);
         *tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, *tf);
         hitany = hitany | h;
+        if (any) { /* a lane with its hit takes no other: the leaf is done when every lane is */
+            lanes = lanes & vnot(h);
+            active = __builtin_popcount(vmovemask(lanes));
+            if (!active) break;
+        }
     }
     return hitany;
 }
