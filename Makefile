@@ -123,7 +123,15 @@ deps:
 # W = 16 objects ask for 512-bit code: with -march=native on recent Intel cores GCC prefers
 # 256-bit vectors and splits the 16-lane operations (measured: the stream kernel at W = 16
 # ran at half speed, 3.5 against 6.9 Mrays/s on conference diffuse rays, one thread).
-KFLAGS_W16 := -mprefer-vector-width=512
+# Where the target has no 512-bit vectors (AVX-512F), GCC emulates the 16-lane vectors
+# (each comparison of two 64-byte vectors becomes 16 scalar ones; W = 16 runs 6-20x slower
+# than W = 8 there): those kernels serve the tests and a caller who asks for them, and the
+# bench does not time them, so -O3 builds them at -O2 there. Measured on the 2-core VM:
+# the main build 132 -> 76 s (wide.c at W = 16: 16.0 -> 4.9 s), test_kernels 2-7 s slower
+# (it traces a quarter of its rays at emulated W = 16). Same answers: no fast-math, no FMA
+# contraction, the same IEEE operations in the same order (records compared byte for byte).
+HAVE_512 := $(shell $(CC) -march=$(ARCH) -dM -E - </dev/null 2>/dev/null | grep -c '__AVX512F__')
+KFLAGS_W16 := -mprefer-vector-width=512 $(if $(filter 0,$(HAVE_512)),$(if $(filter -O3,$(OPT)),-O2))
 define width_rules
 $(BUILD)/lib/%_w$(1).o: kernels/%.c $(BUILD_FILES)
 	@mkdir -p $$(@D)

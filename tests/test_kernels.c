@@ -62,10 +62,10 @@ static void poison(ray_buffer *rb)
     }
 }
 
-static void check_set(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
-                      const ray_buffer *rb)
+/* Every kind at widths[w0..w1) against the reference on the first n rays of rb. */
+static void check_widths(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
+                         const ray_buffer *rb, size_t n, int w0, int w1)
 {
-    size_t n = rb->count;
     rs_rays rays = ray_buffer_view(rb);
     rs_hit *ref = malloc(n * sizeof *ref), *h = malloc(n * sizeof *h), *ha = malloc(n * sizeof *ha);
     rs_options o;
@@ -90,7 +90,7 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
     rs_rays prays = ray_buffer_view(&pb);
     rs_hit *hp = malloc(n * sizeof *hp), *hq = malloc(n * sizeof *hq);
     for (int k = 0; k < NKINDS; k++)
-        for (int wi = 0; wi < 3; wi++) {
+        for (int wi = w0; wi < w1; wi++) {
             test_kind_options(&o, k + 1, widths[wi]);
             o.threads = 2;
             o.stream_size = 16384;
@@ -123,6 +123,20 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
     free(ha);
 }
 
+/* Every kind at every width against the reference on rb. Where the library has no 512-bit
+   vectors (its default width is not 16) the 16-lane kernels run in the compiler's
+   emulation, 6-20 times slower than at W = 8: they take the first quarter of the rays
+   (the same code paths; make test's time, docs/performance.md "Session 14"). */
+static void check_set(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
+                      const ray_buffer *rb)
+{
+    rs_options d;
+    rs_options_default(&d);
+    const size_t n = rb->count, n16 = d.width == 16 || n < 4000 ? n : n / 4;
+    check_widths(scene, kind, s, er, rb, n, 0, 2);
+    check_widths(scene, kind, s, er, rb, n16, 2, 3);
+}
+
 /* Streams of awkward lengths: each length is one stream (stream_size = length). */
 static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
@@ -133,9 +147,13 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
     rs_options_default(&o);
     o.kernel = RS_KERNEL_SCALAR;
     rs_trace_closest(s, &rays, nmax, ref, &o);
+    rs_options d;
+    rs_options_default(&d);
     for (int wi = 0; wi < 3; wi++) {
         unsigned w = widths[wi];
-        size_t lens[5] = { 1, w - 1, w + 1, 1000, RS_STREAM_SIZE_DEFAULT };
+        /* the emulated 16-lane kernels (check_set): a quarter of the default stream */
+        const size_t longest = w == 16 && d.width != 16 ? RS_STREAM_SIZE_DEFAULT / 4 : RS_STREAM_SIZE_DEFAULT;
+        size_t lens[5] = { 1, w - 1, w + 1, 1000, longest };
         size_t bad = 0, ran = 0;
         for (int li = 0; li < 5; li++) {
             size_t n = lens[li] < nmax ? lens[li] : nmax;
@@ -149,8 +167,8 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
                 ran++;
             }
         }
-        ok(bad == 0, "%s W=%u: streams, wide streams and packets of 1, W-1, W+1, 1000, 65536 rays match the reference (%zu runs, %zu differ)",
-           scene, w, ran, bad);
+        ok(bad == 0, "%s W=%u: streams, wide streams and packets of 1, W-1, W+1, 1000, %zu rays match the reference (%zu runs, %zu differ)",
+           scene, w, longest, ran, bad);
     }
     free(ref);
     free(h);
