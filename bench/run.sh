@@ -11,7 +11,7 @@ mkdir -p "$OUT"
 rm -f "$OUT"/*.csv "$OUT"/*.txt "$OUT"/*.png "$OUT"/REPORT.md
 
 if [ "$MODE" = quick ]; then
-  EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=20000; ERR_K=48; ERR_RES=128
+  EFF_RES=128; EFF_SPP=4; EFF_STRIDE=1; TP_RES=128; RUNS=3; ERR_RAYS=5000; ERR_K=48; ERR_RES=128
   SCENES="cornellbox-glossy proc:forest:30000"; FOREST=proc:forest:30000
   SCALE_N="10000 40000"; SCALE_RAYS=50000; LEN_SCENE=cornellbox-glossy; PIC_RES=128; PIC_SPP=4
   PY_RES=64; PY_SCENES="cornellbox-glossy"
