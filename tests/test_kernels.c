@@ -62,6 +62,15 @@ static void poison(ray_buffer *rb)
     }
 }
 
+/* 1 where the library has no 512-bit vectors (its default width is not 16): its 16-lane
+   kernels then run in the compiler's emulation, 6-20 times slower than at W = 8. */
+static int w16_emulated(void)
+{
+    rs_options d;
+    rs_options_default(&d);
+    return d.width != 16;
+}
+
 /* Every kind at widths[w0..w1) against the reference on the first n rays of rb. */
 static void check_widths(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
                          const ray_buffer *rb, size_t n, int w0, int w1)
@@ -123,16 +132,13 @@ static void check_widths(const char *scene, const char *kind, const rs_scene *s,
     free(ha);
 }
 
-/* Every kind at every width against the reference on rb. Where the library has no 512-bit
-   vectors (its default width is not 16) the 16-lane kernels run in the compiler's
-   emulation, 6-20 times slower than at W = 8: they take the first quarter of the rays
-   (the same code paths; make test's time, docs/performance.md "Session 14"). */
+/* Every kind at every width against the reference on rb; the emulated 16-lane kernels
+   (w16_emulated) on the first quarter of the rays (the same code paths; make test's time,
+   docs/performance.md "Session 14"). */
 static void check_set(const char *scene, const char *kind, const rs_scene *s, const exact_result *er,
                       const ray_buffer *rb)
 {
-    rs_options d;
-    rs_options_default(&d);
-    const size_t n = rb->count, n16 = d.width == 16 || n < 4000 ? n : n / 4;
+    const size_t n = rb->count, n16 = !w16_emulated() || n < 4000 ? n : n / 4;
     check_widths(scene, kind, s, er, rb, n, 0, 2);
     check_widths(scene, kind, s, er, rb, n16, 2, 3);
 }
@@ -147,12 +153,10 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
     rs_options_default(&o);
     o.kernel = RS_KERNEL_SCALAR;
     rs_trace_closest(s, &rays, nmax, ref, &o);
-    rs_options d;
-    rs_options_default(&d);
     for (int wi = 0; wi < 3; wi++) {
         unsigned w = widths[wi];
-        /* the emulated 16-lane kernels (check_set): a quarter of the default stream */
-        const size_t longest = w == 16 && d.width != 16 ? RS_STREAM_SIZE_DEFAULT / 4 : RS_STREAM_SIZE_DEFAULT;
+        /* the emulated 16-lane kernels (w16_emulated): a quarter of the default stream */
+        const size_t longest = w == 16 && w16_emulated() ? RS_STREAM_SIZE_DEFAULT / 4 : RS_STREAM_SIZE_DEFAULT;
         size_t lens[5] = { 1, w - 1, w + 1, 1000, longest };
         size_t bad = 0, ran = 0;
         for (int li = 0; li < 5; li++) {
