@@ -330,6 +330,51 @@ static inline vfloat vmin(vfloat a, vfloat b) { return vsel(a < b, a, b); }
 static inline vfloat vmax(vfloat a, vfloat b) { return vsel(a > b, a, b); }
 #endif
 
+#if RS_W > 1
+/* The smallest and the largest lane (no NaN among the lanes; of zeros of both signs either
+   may come back, which no comparison tells apart): a butterfly of log2(W) lane swaps, each
+   a vmin/vmax with the lanes i ^ k, where the target has the shuffles; else a loop. */
+static inline float vhmin(vfloat x)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return _mm512_reduce_min_ps((__m512)x);
+#elif RS_W == 8 && defined(__AVX__)
+    x = vmin(x, (vfloat)_mm256_permute2f128_ps((__m256)x, (__m256)x, 1));
+    x = vmin(x, (vfloat)_mm256_permute_ps((__m256)x, 0x4e));
+    x = vmin(x, (vfloat)_mm256_permute_ps((__m256)x, 0xb1));
+    return x[0];
+#elif RS_W == 4 && defined(__SSE__)
+    x = vmin(x, (vfloat)_mm_shuffle_ps((__m128)x, (__m128)x, 0x4e));
+    x = vmin(x, (vfloat)_mm_shuffle_ps((__m128)x, (__m128)x, 0xb1));
+    return x[0];
+#else
+    float m = x[0];
+    for (int i = 1; i < RS_W; i++) m = x[i] < m ? x[i] : m;
+    return m;
+#endif
+}
+
+static inline float vhmax(vfloat x)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    return _mm512_reduce_max_ps((__m512)x);
+#elif RS_W == 8 && defined(__AVX__)
+    x = vmax(x, (vfloat)_mm256_permute2f128_ps((__m256)x, (__m256)x, 1));
+    x = vmax(x, (vfloat)_mm256_permute_ps((__m256)x, 0x4e));
+    x = vmax(x, (vfloat)_mm256_permute_ps((__m256)x, 0xb1));
+    return x[0];
+#elif RS_W == 4 && defined(__SSE__)
+    x = vmax(x, (vfloat)_mm_shuffle_ps((__m128)x, (__m128)x, 0x4e));
+    x = vmax(x, (vfloat)_mm_shuffle_ps((__m128)x, (__m128)x, 0xb1));
+    return x[0];
+#else
+    float m = x[0];
+    for (int i = 1; i < RS_W; i++) m = x[i] > m ? x[i] : m;
+    return m;
+#endif
+}
+#endif
+
 /* x if k == 0, y if k == 1, z otherwise: a per-lane axis permutation. */
 static inline vfloat vperm3(vint k, vfloat x, vfloat y, vfloat z)
 {

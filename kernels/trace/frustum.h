@@ -7,18 +7,6 @@
 #include "box_test.h"
 #include "wnode.h"
 
-/* The smallest lane (no NaN among the lanes). */
-static inline float vhmin(vfloat x)
-{
-#if RS_W == 16 && defined(__AVX512F__)
-    return _mm512_reduce_min_ps((__m512)x);
-#else
-    float m = VLANE(x, 0);
-    for (int i = 1; i < RS_W; i++) m = VLANE(x, i) < m ? VLANE(x, i) : m;
-    return m;
-#endif
-}
-
 /* --- A packet of FP_RAYS coherent rays, one test per node ---------------------------------
  *
  * Where a packet's rays share their direction signs, have finite non-zero inverse
@@ -42,14 +30,6 @@ static inline float vhmin(vfloat x)
  * order in which equal-t triangles are met (ties). Other packets take the ray-by-ray path
  * above, group by group. */
 enum { FP_RAYS = 16, FP_GROUPS = RS_W >= FP_RAYS ? 1 : FP_RAYS / RS_W };
-
-/* The largest lane (no NaN among the lanes). */
-static inline float vhmax(vfloat x)
-{
-    float m = VLANE(x, 0);
-    for (int i = 1; i < RS_W; i++) m = VLANE(x, i) > m ? VLANE(x, i) : m;
-    return m;
-}
 
 /* The packet's bounds, per axis a: the node plane rows of the near and far sides, the
    origins that give the smallest near and the largest far difference, the range of the
