@@ -99,20 +99,19 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
    lanes >= m get a copy of ray b and are reported invalid. Returns the valid-lane mask. */
 static inline vmask ray_load_group(const rs_rays *rays, size_t b, int m, vray *out)
 {
+    if (m == RS_W) /* a full group: eight loads */
+        return ray_setup(out, vload(rays->org_x + b), vload(rays->org_y + b), vload(rays->org_z + b),
+                         vload(rays->dir_x + b), vload(rays->dir_y + b), vload(rays->dir_z + b),
+                         vload(rays->tnear + b), vload(rays->tfar + b));
     const float *const src[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x,
                                   rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
-    vfloat a[8];
-    for (int k = 0; k < 8; k++) {
-        if (m == RS_W) {
-            a[k] = vload(src[k] + b);
-        } else {
-            a[k] = vsplat(0.0f);
-            for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
-        }
-    }
+    float a[8][RS_W]; /* lanes past m repeat ray b */
+    for (int k = 0; k < 8; k++)
+        for (int i = 0; i < RS_W; i++) a[k][i] = src[k][b + (size_t)(i < m ? i : 0)];
     vint lane;
     for (int i = 0; i < RS_W; i++) lane[i] = i;
-    return ray_setup(out, a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7]) & (lane < m);
+    return ray_setup(out, vload(a[0]), vload(a[1]), vload(a[2]), vload(a[3]), vload(a[4]), vload(a[5]), vload(a[6]),
+                     vload(a[7])) & (lane < m);
 }
 #endif
 
