@@ -42,26 +42,33 @@ typedef struct frustum {
 
 /* Sets up the frustum of the valid lanes of r[0..FP_GROUPS) (valid[g]: their bits); 0 when
    the packet does not qualify (no valid ray, mixed signs, an infinite or zero inverse
-   direction, a tnear < 0). */
+   direction, a tnear < 0). The checks read the reductions: an axis's inverse directions
+   all lie in (0, +inf) or all in (-inf, 0) exactly when their smallest and largest do
+   (a valid ray's inverse direction is never NaN), and every tnear >= 0 when the smallest
+   is. */
 static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f)
 {
     const vfloat inf = vsplat(__builtin_inff()), ninf = vsplat(-__builtin_inff());
     vfloat omin[3] = { inf, inf, inf }, omax[3] = { ninf, ninf, ninf }, ilo[3] = { inf, inf, inf };
     vfloat ihi[3] = { ninf, ninf, ninf }, tn = inf;
-    unsigned neg[3] = { 0, 0, 0 }, pos[3] = { 0, 0, 0 }, any_valid = 0;
+    unsigned any_valid = 0;
     for (int g = 0; g < FP_GROUPS; g++) {
         if (!valid[g]) continue;
         any_valid = 1;
-        const vmask v = lanes_of(valid[g]);
         const vfloat o[3] = { r[g].ox, r[g].oy, r[g].oz }, iv[3] = { r[g].ix, r[g].iy, r[g].iz };
-        /* every valid lane: tnear >= 0 */
-        if ((vmovemask(r[g].tnear >= 0.0f) & valid[g]) != valid[g]) return 0;
+        if (valid[g] == (1u << RS_W) - 1u) { /* a full group */
+            tn = vmin(tn, r[g].tnear);
+            for (int a = 0; a < 3; a++) {
+                omin[a] = vmin(omin[a], o[a]);
+                omax[a] = vmax(omax[a], o[a]);
+                ilo[a] = vmin(ilo[a], iv[a]);
+                ihi[a] = vmax(ihi[a], iv[a]);
+            }
+            continue;
+        }
+        const vmask v = lanes_of(valid[g]);
         tn = vmin(tn, vsel(v, r[g].tnear, inf));
         for (int a = 0; a < 3; a++) {
-            /* a finite non-zero inverse direction in every valid lane */
-            if ((vmovemask((iv[a] != 0.0f) & (vabs(iv[a]) < inf)) & valid[g]) != valid[g]) return 0;
-            neg[a] |= vmovemask(iv[a] < 0.0f) & valid[g];
-            pos[a] |= vmovemask(iv[a] > 0.0f) & valid[g];
             omin[a] = vmin(omin[a], vsel(v, o[a], inf));
             omax[a] = vmax(omax[a], vsel(v, o[a], ninf));
             ilo[a] = vmin(ilo[a], vsel(v, iv[a], inf));
@@ -70,15 +77,16 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
     }
     if (!any_valid) return 0;
     f->tnear = vhmin(tn);
+    if (!(f->tnear >= 0.0f)) return 0;
     for (int a = 0; a < 3; a++) {
-        if (neg[a] && pos[a]) return 0;
-        const int n = neg[a] != 0;
+        f->inv_lo[a] = vhmin(ilo[a]);
+        f->inv_hi[a] = vhmax(ihi[a]);
+        const int n = f->inv_hi[a] < 0.0f;
+        if (!(n ? f->inv_lo[a] > -__builtin_inff() : f->inv_lo[a] > 0.0f && f->inv_hi[a] < __builtin_inff())) return 0;
         f->near_row[a] = n ? PLANE_HI_X + a : PLANE_LO_X + a;
         f->far_row[a] = n ? PLANE_LO_X + a : PLANE_HI_X + a;
         f->o_near[a] = n ? vhmin(omin[a]) : vhmax(omax[a]);
         f->o_far[a] = n ? vhmax(omax[a]) : vhmin(omin[a]);
-        f->inv_lo[a] = vhmin(ilo[a]);
-        f->inv_hi[a] = vhmax(ihi[a]);
     }
     return 1;
 }
