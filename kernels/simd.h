@@ -216,6 +216,8 @@ static inline vint vpermutei(vint v, vint sel)
     return (vint)_mm512_permutexvar_epi32((__m512i)sel, (__m512i)v);
 #elif RS_W == 8 && defined(__AVX2__)
     return (vint)_mm256_permutevar8x32_epi32((__m256i)v, (__m256i)sel);
+#elif RS_W == 4 && defined(__AVX__)
+    return (vint)_mm_castps_si128(_mm_permutevar_ps(_mm_castsi128_ps((__m128i)v), (__m128i)sel));
 #else
     vint r;
     for (int i = 0; i < RS_W; i++) r[i] = v[sel[i] & (RS_W - 1)];

@@ -57,17 +57,25 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
     return hitany;
 }
 
+/* 1 when the lanes in bits (not none) share their watertight axes, which perm[] then
+   holds (kx, ky, kz). */
+static inline int group_axes(const vray *r, unsigned bits, int perm[3])
+{
+    const int l = __builtin_ctz(bits);
+    const int32_t kx = VLANE(r->kx, l), ky = VLANE(r->ky, l), kz = VLANE(r->kz, l);
+    if ((vmovemask((r->kx == kx) & (r->ky == ky) & (r->kz == kz)) & bits) != bits) return 0;
+    perm[0] = kx; perm[1] = ky; perm[2] = kz;
+    return 1;
+}
+
 /* 1 when the lanes in `lanes` (not none) share their watertight axes (coherent rays): then
    *p is r with its origin permuted and the identity axes, and perm[] the shared axes (kx,
    ky, kz), as leaf_intersect_perm takes them. */
 static inline int shared_perm(const vray *r, vmask lanes, vray *p, int perm[3])
 {
     unsigned act = vmovemask(lanes);
-    if (!act) return 0;
-    int l = __builtin_ctz(act);
-    int32_t kx = VLANE(r->kx, l), ky = VLANE(r->ky, l), kz = VLANE(r->kz, l);
-    if ((vmovemask((r->kx == kx) & (r->ky == ky) & (r->kz == kz)) & act) != act) return 0;
-    perm[0] = kx; perm[1] = ky; perm[2] = kz;
+    if (!act || !group_axes(r, act, perm)) return 0;
+    const int kx = perm[0], ky = perm[1], kz = perm[2];
     const vfloat o[3] = { r->ox, r->oy, r->oz };
     *p = *r;
     p->ox = o[kx]; p->oy = o[ky]; p->oz = o[kz];

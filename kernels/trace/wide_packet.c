@@ -21,6 +21,7 @@
 #include "stats.h"
 #include "wnode.h"
 #include "frustum.h"
+#include "packet_pairs.h"
 
 /* Child c's box sides for rays that share their direction signs, in every lane: plane[]
    gives the node rows of the near x, far x, near y, far y, near z, far z sides. */
@@ -130,6 +131,23 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
         /* the packet's entry past every live ray's segment: no ray meets it now */
         if (f.t > tfar * RS_FAR_UP) continue;
         if (f.count > 0) {
+            unsigned bits[FP_GROUPS];
+            int n = 0, groups = 0, perm[3];
+            for (int g = 0; g < FP_GROUPS; g++) {
+                bits[g] = f.mask[g] & live[g];
+                n += __builtin_popcount(bits[g]);
+                groups += bits[g] != 0;
+            }
+            if (!mt && packet_pairs_pay(n, f.count, groups) && packet_axes(r, bits, perm)) {
+                /* a few rays: the leaf's (ray, triangle) pairs, W per operation */
+                RS_COUNT(st, nodes_active, n);
+                packet_leaf_pairs(s, f.child, f.count, r, bits, perm, any, st, tf, best);
+                if (any)
+                    for (int g = 0; g < FP_GROUPS; g++) live[g] &= vmovemask(tf[g] > -__builtin_inff());
+                tfar = packet_tfar(tf, live);
+                if (tfar == -__builtin_inff()) break; /* every ray finished (any hit) */
+                continue;
+            }
             for (int g = 0; g < FP_GROUPS; g++) {
                 const unsigned bits = f.mask[g] & live[g];
                 if (!bits) continue;
