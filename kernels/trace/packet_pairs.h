@@ -66,10 +66,11 @@ static inline vfloat packet_pick(const void *first, size_t stride, vint j)
 /* The watertight test of the leaf's triangles [first, first + count) against the rays in
    bits[g] of the packet's groups r[0..FP_GROUPS), at most W of them, whose axes perm[]
    they share (packet_axes), as pairs: each ray with each triangle, ray by ray in packet
-   order and each ray's triangles in leaf order, W pairs per operation. An operation tests its pairs against the tfar the
-   operations before it left, and resolves its hits in lane order against each ray's
-   tfar so far, taking a hit when its t <= that tfar (the test's t, u, v do not depend on
-   tfar): so every ray gets the record the triangle-by-triangle loop gives it
+   order and each ray's triangles in leaf order, W pairs per operation. An operation
+   tests its pairs against the tfar the operations before it left, and resolves its hits
+   in lane order against each ray's tfar so far, taking a hit when its t <= that tfar
+   (the test's t, u, v do not depend on tfar): so every ray gets the record the
+   triangle-by-triangle loop gives it
    (leaf_intersect_perm: a later triangle at an equal t replaces the earlier one; any hit
    keeps the first, as its tfar becomes -inf). tf[g], best[g] as there. */
 static void packet_leaf_pairs(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, const unsigned *bits,

@@ -142,20 +142,17 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 /* a few rays: the leaf's (ray, triangle) pairs, W per operation */
                 RS_COUNT(st, nodes_active, n);
                 packet_leaf_pairs(s, f.child, f.count, r, bits, perm, any, st, tf, best);
-                if (any)
-                    for (int g = 0; g < FP_GROUPS; g++) live[g] &= vmovemask(tf[g] > -__builtin_inff());
-                tfar = packet_tfar(tf, live);
-                if (tfar == -__builtin_inff()) break; /* every ray finished (any hit) */
-                continue;
+            } else {
+                for (int g = 0; g < FP_GROUPS; g++) {
+                    if (!bits[g]) continue;
+                    const int active = __builtin_popcount(bits[g]);
+                    RS_COUNT(st, nodes_active, active);
+                    leaf_intersect_shared(s, f.child, f.count, &r[g], lanes_of(bits[g]), mt, any, active, st, &tf[g],
+                                          &best[g]);
+                }
             }
-            for (int g = 0; g < FP_GROUPS; g++) {
-                const unsigned bits = f.mask[g] & live[g];
-                if (!bits) continue;
-                const int active = __builtin_popcount(bits);
-                RS_COUNT(st, nodes_active, active);
-                leaf_intersect_shared(s, f.child, f.count, &r[g], lanes_of(bits), mt, any, active, st, &tf[g], &best[g]);
-                if (any) live[g] &= vmovemask(tf[g] > -__builtin_inff());
-            }
+            if (any)
+                for (int g = 0; g < FP_GROUPS; g++) live[g] &= vmovemask(tf[g] > -__builtin_inff());
             tfar = packet_tfar(tf, live);
             if (tfar == -__builtin_inff()) break; /* every ray finished (any hit) */
             continue;
