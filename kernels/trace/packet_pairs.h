@@ -78,6 +78,7 @@ static void packet_leaf_pairs(const rs_scene *s, uint32_t first, uint32_t count,
 {
     /* the rays, n <= W of them (packet_pairs_pay): their packet indices in packet order */
     int32_t list[FP_GROUPS * RS_W + RS_W];
+    vstorei(list, vspliti(0)); /* lanes past n: defined, never picked */
     unsigned n = 0;
     for (int g = 0; g < FP_GROUPS; g++)
         if (bits[g]) n += vcompress(list + n, viota() + g * RS_W, bits[g]);
