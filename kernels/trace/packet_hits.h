@@ -4,17 +4,14 @@
 #define RS_TRACE_PACKET_HITS_H
 
 #include "leaf.h"
-#include "simd_transpose.h"
+#include "hit_records.h"
 
 /* Writes lanes 0..m-1 of a packet's best hits (scaled t back to the caller's) to
    hits[b..b+m). */
 static inline void packet_write_hits(const leaf_best *best, const vray *r, size_t b, int m, rs_hit *hits)
 {
-    if (m == RS_W && sizeof(rs_hit) == 16) { /* {t, u, v, prim}: the W records at once */
-        const vmask hit = best->prim != (int32_t)RS_INVALID;
-        const vfloat g[4] = { vsel(hit, best->t * r->tscale, vsplat(__builtin_inff())), vsel(hit, best->u, vsplat(0.0f)),
-                              vsel(hit, best->v, vsplat(0.0f)), vasfloat(best->prim) };
-        store_quads((float *)(hits + b), g);
+    if (m == RS_W && RS_HIT_QUADS) { /* the W records at once */
+        hit_records_store(hits + b, best->t * r->tscale, best->u, best->v, best->prim);
         return;
     }
     for (int i = 0; i < m; i++) {

@@ -3,23 +3,17 @@
 #ifndef RS_TRACE_WRITE_HITS_H
 #define RS_TRACE_WRITE_HITS_H
 
-#include "simd_transpose.h"
+#include "hit_records.h"
 #include "workspace.h"
 
 /* Writes the hits of rays [b, b+n) from the workspace. */
 static void stream_write_hits(const stream_ws *w, size_t b, size_t n, rs_hit *hits)
 {
     size_t i0 = 0;
-    if (sizeof(rs_hit) == 16) { /* {t, u, v, prim}: W records of four fields at a time */
-        for (; i0 + RS_W <= n; i0 += RS_W) {
-            const vint prim = vloadi(w->prim + i0);
-            const vmask hit = prim != (int32_t)RS_INVALID;
-            const vfloat g[4] = { vsel(hit, vload(w->ht + i0) * vload(w->tscale + i0), vsplat(__builtin_inff())),
-                                  vsel(hit, vload(w->hu + i0), vsplat(0.0f)), vsel(hit, vload(w->hv + i0), vsplat(0.0f)),
-                                  vasfloat(prim) };
-            store_quads((float *)(hits + b + i0), g);
-        }
-    }
+    if (RS_HIT_QUADS) /* W records at a time */
+        for (; i0 + RS_W <= n; i0 += RS_W)
+            hit_records_store(hits + b + i0, vload(w->ht + i0) * vload(w->tscale + i0), vload(w->hu + i0),
+                              vload(w->hv + i0), vloadi(w->prim + i0));
     for (size_t i = i0; i < n; i++) {
         rs_hit *h = &hits[b + i];
         if (w->prim[i] == (int32_t)RS_INVALID) {
