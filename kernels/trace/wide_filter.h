@@ -9,14 +9,6 @@
 #include "workspace.h"
 #include "wnode.h"
 
-/* Number of used child slots (unused ones have lo > hi and come last): the slots before
-   the first unused one, from one compare of the rows. */
-static inline int children_used(const wnode *nd)
-{
-    const unsigned used = vmovemask(vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]));
-    return __builtin_ctz(~used); /* vmovemask sets bits below W only, so ~used has bit W */
-}
-
 /* Where a node's filter writes: child c's next survivor to end[c] (its substream begins
    at out + c * stride; filter_children turns the ends into counts). */
 typedef struct child_streams {

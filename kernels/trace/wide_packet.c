@@ -70,9 +70,11 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 continue;
             }
             const wnode *nd = wnode_at(t, f.child);
-            int first = sp;
-            for (int c = 0; c < RS_W; c++) {
-                if (!(nd->plane[PLANE_LO_X][c] <= nd->plane[PLANE_HI_X][c])) break; /* unused slots come last */
+            const int first = sp, nc = children_used(nd);
+            /* any hit: the highest slot first, each pushed on top, so the lowest is on
+               top without moving entries; closest hit: inserted nearest on top */
+            for (int i = 0; i < nc; i++) {
+                const int c = any ? nc - 1 - i : i;
                 vfloat te, tx;
                 const box_ray br = box_ray_of(&r, tf);
                 const box_mode mode = { robust, nonneg };
@@ -94,7 +96,7 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 int k = sp++;
                 /* closest hit: nearest first; any hit: slot order, occlusion-first
                    (bvh/occlusion.h), the lowest slot on top */
-                while (k > first && (any || stack[k - 1].t < tmin)) {
+                while (!any && k > first && stack[k - 1].t < tmin) {
                     stack[k] = stack[k - 1];
                     k--;
                 }
@@ -164,9 +166,11 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, __builtin_popcount(vmovemask(vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]))));
         const int first = sp;
+        /* any hit: the highest slot first, each pushed on top, so the lowest is on top
+           without moving entries; closest hit: inserted nearest on top */
         while (hit) {
-            const int c = __builtin_ctz(hit);
-            hit &= hit - 1;
+            const int c = any ? 31 - __builtin_clz(hit) : __builtin_ctz(hit);
+            hit &= ~(1u << c);
             fpframe e = { nd->child[c], nd->count[c], VLANE(te, c), { 0 } };
             if (e.count > 0) { /* a leaf: its rays one by one (one operation per group) */
                 const box_sides p = child_sides(nd, c, plane);
@@ -187,7 +191,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
             /* closest hit: nearest first; any hit: slot order, occlusion-first
                (bvh/occlusion.h), the lowest slot on top */
             int k = sp++;
-            while (k > first && (any || stack[k - 1].t < e.t)) {
+            while (!any && k > first && stack[k - 1].t < e.t) {
                 stack[k] = stack[k - 1];
                 k--;
             }

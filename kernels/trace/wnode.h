@@ -22,6 +22,14 @@ typedef struct wref {
     uint32_t child, count;
 } wref;
 
+/* Number of used child slots (unused ones have lo > hi and come last): the slots before
+   the first unused one, from one compare of the rows. */
+static inline int children_used(const wnode *nd)
+{
+    const unsigned used = vmovemask(vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]));
+    return __builtin_ctz(~used); /* vmovemask sets bits below W only, so ~used has bit W */
+}
+
 /* Triangles [b, b + RS_W) of a leaf child, one per lane, from the leaf's structure-of-arrays
    block (scene.h): p[3v + a] = coordinate perm[a] of vertex v. Lanes past the leaf read
    the block's next values (the array is padded): the caller masks them off. */
