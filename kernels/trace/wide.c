@@ -27,22 +27,6 @@
 #include "wide_single.h"
 #include "wnode.h"
 
-/* Asks for a subtree's first cache lines (node, or leaf triangles) ahead of its visit. */
-static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
-{
-    const char *p;
-    size_t bytes;
-    if (r.count == 0) {
-        p = (const char *)wnode_at(t, r.child);
-        bytes = sizeof(wnode);
-    } else {
-        p = (const char *)(s->tri + 9 * (size_t)r.child);
-        bytes = 36 * (size_t)r.count;
-        __builtin_prefetch(s->tri_prim + r.child); /* read for every hit */
-    }
-    for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
-}
-
 /* Visit order of a node's children (smallest key first; measured in docs/performance.md).
    Closest hit: leaf children before inner ones, since their hits shorten tfar before the
    inner children are filtered; then the child with the most rays. (It once took the

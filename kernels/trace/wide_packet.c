@@ -188,6 +188,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 }
                 if (!some) continue;
             }
+            prefetch_ref(s, t, (wref){ e.child, e.count });
             /* closest hit: nearest first; any hit: slot order, occlusion-first
                (bvh/occlusion.h), the lowest slot on top */
             int k = sp++;
