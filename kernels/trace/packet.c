@@ -39,6 +39,21 @@ static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, in
     return vle_bits(te, tx, lanes);
 }
 
+/* Asks for what the visit of node k will read first: its children's boxes, or its leaf's
+   triangles and ids (node k itself was read for its box test). */
+static inline void prefetch_visit(const rs_scene *s, const rs_node *nodes, uint32_t k)
+{
+    const rs_node *n = &nodes[k];
+    if (n->count == 0) {
+        __builtin_prefetch(&nodes[n->index]);
+        __builtin_prefetch(&nodes[n->index + 1]);
+        return;
+    }
+    const char *p = (const char *)(s->tri + 9 * (size_t)n->index);
+    for (size_t o = 0; o < 36 * (size_t)n->count; o += 64) __builtin_prefetch(p + o);
+    __builtin_prefetch(s->tri_prim + n->index);
+}
+
 typedef struct pframe {
     uint32_t node;
     unsigned mask;
@@ -90,7 +105,10 @@ traverse(const rs_scene *s, const rs_node *nodes, const vray *r, const vray *pr,
                 pframe left = { nd->index, hl }, right = { nd->index + 1, hr };
                 pframe near = right_first ? right : left, far = right_first ? left : right;
                 if (near.mask) {
-                    if (far.mask) stack[sp++] = far;
+                    if (far.mask) {
+                        prefetch_visit(s, nodes, far.node);
+                        stack[sp++] = far;
+                    }
                     cur = near;
                     continue;
                 }
