@@ -77,18 +77,21 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
     }
     if (!any_valid) return 0;
     f->tnear = vhmin(tn);
-    if (!(f->tnear >= 0.0f)) return 0;
+    /* without branches on the signs, which vary from packet to packet (every reduction
+       is needed either way) */
+    int ok = f->tnear >= 0.0f;
     for (int a = 0; a < 3; a++) {
-        f->inv_lo[a] = vhmin(ilo[a]);
-        f->inv_hi[a] = vhmax(ihi[a]);
-        const int n = f->inv_hi[a] < 0.0f;
-        if (!(n ? f->inv_lo[a] > -__builtin_inff() : f->inv_lo[a] > 0.0f && f->inv_hi[a] < __builtin_inff())) return 0;
-        f->near_row[a] = n ? PLANE_HI_X + a : PLANE_LO_X + a;
-        f->far_row[a] = n ? PLANE_LO_X + a : PLANE_HI_X + a;
-        f->o_near[a] = n ? vhmin(omin[a]) : vhmax(omax[a]);
-        f->o_far[a] = n ? vhmax(omax[a]) : vhmin(omin[a]);
+        const float lo = vhmin(ilo[a]), hi = vhmax(ihi[a]), olo = vhmin(omin[a]), ohi = vhmax(omax[a]);
+        const int n = hi < 0.0f;
+        ok &= n ? lo > -__builtin_inff() : (lo > 0.0f) & (hi < __builtin_inff());
+        f->inv_lo[a] = lo;
+        f->inv_hi[a] = hi;
+        f->near_row[a] = PLANE_LO_X + a + 3 * n;
+        f->far_row[a] = PLANE_HI_X + a - 3 * n;
+        f->o_near[a] = n ? olo : ohi;
+        f->o_far[a] = n ? ohi : olo;
     }
-    return 1;
+    return ok;
 }
 
 /* The children of nd that the packet may meet (bits), with the packet's entry distance of
