@@ -136,10 +136,11 @@ static int prepare(const rs_rays *r, size_t i, float o[3], float d[3], float *tn
     d[0] = r->dir_x[i]; d[1] = r->dir_y[i]; d[2] = r->dir_z[i];
     *tn = r->tnear[i]; *tf = r->tfar[i];
     if (!ray_valid(o[0], o[1], o[2], d[0], d[1], d[2], *tn, *tf)) return 0;
-    float s = pow2_inverse_exponent(fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2]))));
+    float inv_s;
+    float s = pow2_inverse_exponent(fmaxf(fabsf(d[0]), fmaxf(fabsf(d[1]), fabsf(d[2]))), &inv_s);
     for (int k = 0; k < 3; k++) d[k] *= s;
-    *tn /= s;
-    *tf /= s;
+    *tn *= inv_s; /* = *tn / s */
+    *tf *= inv_s;
     *scale = s;
     /* Embree requires tnear >= 0 and rejects tnear > tfar rays itself; clamp the former. */
     if (*tn < 0.0f) *tn = 0.0f;

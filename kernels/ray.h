@@ -47,10 +47,13 @@ static inline vmask ray_valid(vfloat ox, vfloat oy, vfloat oz, vfloat dx, vfloat
            (tfar == tfar);
 }
 
-/* Power of two 2^-e with e = floor(log2(m)), for normal m in [2^-100, 2^100]. */
-static inline vfloat pow2_inverse_exponent(vfloat m)
+/* Power of two 2^-e with e = floor(log2(m)), for normal m in [2^-100, 2^100]; *inv = 2^e
+   (x / 2^-e and x * 2^e are the same real number, so they round alike: a multiplication
+   instead of a division). */
+static inline vfloat pow2_inverse_exponent(vfloat m, vfloat *inv)
 {
     vint e = ((vasint(m) >> 23) & 0xff) - 127;
+    *inv = vasfloat((127 + e) << 23);
     return vasfloat((127 - e) << 23);
 }
 
@@ -66,12 +69,13 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
     tfar = vsel(ok, tfar, vsplat(-__builtin_inff()));
 
     vfloat ax = vabs(dx), ay = vabs(dy), az = vabs(dz);
-    vfloat s = pow2_inverse_exponent(vmax(vmax(ax, ay), az));
+    vfloat inv_s;
+    vfloat s = pow2_inverse_exponent(vmax(vmax(ax, ay), az), &inv_s);
     dx = dx * s; dy = dy * s; dz = dz * s;
     r->ox = ox; r->oy = oy; r->oz = oz;
     r->dx = dx; r->dy = dy; r->dz = dz;
-    r->tnear = tnear / s;
-    r->tfar = tfar / s;
+    r->tnear = tnear * inv_s; /* = tnear / s */
+    r->tfar = tfar * inv_s;
     r->tscale = s;
 
     r->ix = 1.0f / dx; r->iy = 1.0f / dy; r->iz = 1.0f / dz;
