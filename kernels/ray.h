@@ -98,6 +98,18 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
     return ok;
 }
 
+/* Asks for the cache lines of rays [b, b+n) of the caller's SoA arrays, those below end
+   (a packet kernel's rays a few packets ahead: their eight streams are read once). */
+static inline void rays_prefetch(const rs_rays *rays, size_t b, size_t n, size_t end)
+{
+    if (b >= end) return;
+    if (n > end - b) n = end - b;
+    const float *const field[8] = { rays->org_x, rays->org_y, rays->org_z, rays->dir_x,
+                                    rays->dir_y, rays->dir_z, rays->tnear, rays->tfar };
+    for (int k = 0; k < 8; k++)
+        for (size_t o = 0; o < n * sizeof(float); o += 64) __builtin_prefetch((const char *)(field[k] + b) + o);
+}
+
 #if RS_W > 1
 /* Loads and sets up rays [b, b+m) of the caller's SoA arrays (m <= RS_W) into one group;
    lanes >= m get a copy of ray b and are reported invalid. Returns the valid-lane mask. */

@@ -162,6 +162,7 @@ static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end
                 const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
     for (size_t b = begin; b < end; b += RS_W) {
+        rays_prefetch(rays, b + 4 * RS_W, RS_W, end); /* 4 packets ahead */
         int m = end - b < (size_t)RS_W ? (int)(end - b) : RS_W;
         trace_packet(s, rays, b, m, hits, cfg, any, st);
     }

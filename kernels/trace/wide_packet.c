@@ -234,7 +234,11 @@ static void trace_group_of_groups(const rs_scene *s, const rs_rays *rays, size_t
 static void run(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end, rs_hit *hits,
                 const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
-    for (size_t b = begin; b < end; b += (size_t)FP_GROUPS * RS_W) trace_group_of_groups(s, rays, b, end, hits, cfg, any, st);
+    const size_t step = (size_t)FP_GROUPS * RS_W;
+    for (size_t b = begin; b < end; b += step) {
+        rays_prefetch(rays, b + 4 * step, step, end); /* 4 packets ahead */
+        trace_group_of_groups(s, rays, b, end, hits, cfg, any, st);
+    }
     RS_COUNT(st, rays, end - begin);
 }
 
