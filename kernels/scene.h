@@ -57,6 +57,15 @@ static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count
     for (int a = 0; a < 9; a++) p[a] = b[(size_t)a * count];
 }
 
+/* Asks for the cache lines a visit of the leaf (first, count) reads: its triangles'
+   coordinates, and their ids (read for every hit). */
+static inline void rs_leaf_prefetch(const rs_scene *s, uint32_t first, uint32_t count)
+{
+    const char *p = (const char *)(s->tri + 9 * (size_t)first);
+    for (size_t o = 0; o < 36 * (size_t)count; o += 64) __builtin_prefetch(p + o);
+    __builtin_prefetch(s->tri_prim + first);
+}
+
 /* Area of triangle l of the leaf (first, count), in double (half its edges' cross product). */
 static inline double rs_tri_area(const rs_scene *s, uint32_t first, uint32_t count, uint32_t l)
 {

@@ -44,14 +44,12 @@ static inline unsigned packet_box(const vray *r, vfloat tf, const rs_node *n, in
 static inline void prefetch_visit(const rs_scene *s, const rs_node *nodes, uint32_t k)
 {
     const rs_node *n = &nodes[k];
-    if (n->count == 0) {
-        __builtin_prefetch(&nodes[n->index]);
-        __builtin_prefetch(&nodes[n->index + 1]);
+    if (n->count > 0) {
+        rs_leaf_prefetch(s, n->index, n->count);
         return;
     }
-    const char *p = (const char *)(s->tri + 9 * (size_t)n->index);
-    for (size_t o = 0; o < 36 * (size_t)n->count; o += 64) __builtin_prefetch(p + o);
-    __builtin_prefetch(s->tri_prim + n->index);
+    __builtin_prefetch(&nodes[n->index]);
+    __builtin_prefetch(&nodes[n->index + 1]);
 }
 
 typedef struct pframe {

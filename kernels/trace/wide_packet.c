@@ -71,8 +71,9 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
             }
             const wnode *nd = wnode_at(t, f.child);
             const int first = sp, nc = children_used(nd);
-            /* any hit: the highest slot first, each pushed on top, so the lowest is on
-               top without moving entries; closest hit: inserted nearest on top */
+            /* closest hit: each child inserted so that the nearest is on top; any hit:
+               slot order, occlusion-first (bvh/occlusion.h), the highest slot pushed first
+               so that the lowest is on top without moving entries */
             for (int i = 0; i < nc; i++) {
                 const int c = any ? nc - 1 - i : i;
                 vfloat te, tx;
@@ -94,8 +95,6 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
                 /* the packet's entry: the smallest entry distance among the rays that hit */
                 float tmin = vhmin(vsel(lanes_of(hb), te, vsplat(__builtin_inff())));
                 int k = sp++;
-                /* closest hit: nearest first; any hit: slot order, occlusion-first
-                   (bvh/occlusion.h), the lowest slot on top */
                 while (!any && k > first && stack[k - 1].t < tmin) {
                     stack[k] = stack[k - 1];
                     k--;
@@ -164,10 +163,11 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
         unsigned hit = frustum_children(fr, nd, tfar, &te);
         RS_COUNT(st, box_ops, 1);
         RS_COUNT(st, box_issued, RS_W);
-        RS_COUNT(st, box_active, __builtin_popcount(vmovemask(vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]))));
+        RS_COUNT(st, box_active, children_used(nd));
         const int first = sp;
-        /* any hit: the highest slot first, each pushed on top, so the lowest is on top
-           without moving entries; closest hit: inserted nearest on top */
+        /* closest hit: each child inserted so that the nearest is on top; any hit: slot
+           order, occlusion-first (bvh/occlusion.h), the highest slot pushed first so that
+           the lowest is on top without moving entries */
         while (hit) {
             const int c = any ? 31 - __builtin_clz(hit) : __builtin_ctz(hit);
             hit &= ~(1u << c);
@@ -189,8 +189,6 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 if (!some) continue;
             }
             prefetch_ref(s, t, (wref){ e.child, e.count });
-            /* closest hit: nearest first; any hit: slot order, occlusion-first
-               (bvh/occlusion.h), the lowest slot on top */
             int k = sp++;
             while (!any && k > first && stack[k - 1].t < e.t) {
                 stack[k] = stack[k - 1];

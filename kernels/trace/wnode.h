@@ -49,17 +49,12 @@ static inline const wnode *wnode_at(const rs_wbvh *t, uint32_t k)
 /* Asks for a subtree's first cache lines (node, or leaf triangles) ahead of its visit. */
 static inline void prefetch_ref(const rs_scene *s, const rs_wbvh *t, wref r)
 {
-    const char *p;
-    size_t bytes;
-    if (r.count == 0) {
-        p = (const char *)wnode_at(t, r.child);
-        bytes = sizeof(wnode);
-    } else {
-        p = (const char *)(s->tri + 9 * (size_t)r.child);
-        bytes = 36 * (size_t)r.count;
-        __builtin_prefetch(s->tri_prim + r.child); /* read for every hit */
+    if (r.count > 0) {
+        rs_leaf_prefetch(s, r.child, r.count);
+        return;
     }
-    for (size_t o = 0; o < bytes; o += 64) __builtin_prefetch(p + o);
+    const char *p = (const char *)wnode_at(t, r.child);
+    for (size_t o = 0; o < sizeof(wnode); o += 64) __builtin_prefetch(p + o);
 }
 
 #endif /* RS_TRACE_WNODE_H */
