@@ -68,19 +68,35 @@ static inline int group_axes(const vray *r, unsigned bits, int perm[3])
     return 1;
 }
 
+/* *p = r with its origin permuted by the watertight axes perm[] (kx, ky, kz) and the
+   identity axes, as leaf_intersect_perm takes it. */
+static inline void permuted_ray(const vray *r, const int perm[3], vray *p)
+{
+    const vfloat o[3] = { r->ox, r->oy, r->oz };
+    *p = *r;
+    p->ox = o[perm[0]]; p->oy = o[perm[1]]; p->oz = o[perm[2]];
+    p->kx = vspliti(0); p->ky = vspliti(1); p->kz = vspliti(2);
+}
+
 /* 1 when the lanes in `lanes` (not none) share their watertight axes (coherent rays): then
-   *p is r with its origin permuted and the identity axes, and perm[] the shared axes (kx,
-   ky, kz), as leaf_intersect_perm takes them. */
+   *p is r permuted by them (permuted_ray) and perm[] the shared axes (kx, ky, kz). */
 static inline int shared_perm(const vray *r, vmask lanes, vray *p, int perm[3])
 {
     unsigned act = vmovemask(lanes);
     if (!act || !group_axes(r, act, perm)) return 0;
-    const int kx = perm[0], ky = perm[1], kz = perm[2];
-    const vfloat o[3] = { r->ox, r->oy, r->oz };
-    *p = *r;
-    p->ox = o[kx]; p->oy = o[ky]; p->oz = o[kz];
-    p->kx = vspliti(0); p->ky = vspliti(1); p->kz = vspliti(2);
+    permuted_ray(r, perm, p);
     return 1;
+}
+
+/* leaf_intersect_perm (watertight) for lanes the caller knows to share the watertight
+   axes perm[] (a packet whose rays all share them: no check per leaf visit). */
+static inline vmask leaf_intersect_axes(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
+                                        vmask lanes, int any, int active, rs_stats *st, vfloat *tf,
+                                        leaf_best *best, const int *perm)
+{
+    vray p;
+    permuted_ray(r, perm, &p);
+    return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
 }
 
 /* leaf_intersect_perm, taking the shared-permutation path when every active lane of r has

@@ -108,6 +108,13 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
 
 /* --- The frustum path (frustum.h: the bounds, why they are conservative) --------------- */
 
+/* perm[] = from[] (3 axes); 1. */
+static inline int copy_axes(int perm[3], const int from[3])
+{
+    perm[0] = from[0]; perm[1] = from[1]; perm[2] = from[2];
+    return 1;
+}
+
 typedef struct fpframe {
     uint32_t child, count;     /* inner node (count 0) or leaf triangles */
     float t;                   /* the packet's entry distance (at most every ray's) */
@@ -123,6 +130,10 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                            fr->far_row[2] };
     unsigned live[FP_GROUPS];
     for (int g = 0; g < FP_GROUPS; g++) live[g] = valid[g];
+    /* the watertight axes, once for the packet when all its rays share them (coherent
+       rays; then every leaf's rays do) */
+    int axes_all[3] = { 0, 1, 2 };
+    const int axes = !mt && packet_axes(r, valid, axes_all);
     float tfar = packet_tfar(tf, live);
     fpframe stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
     int sp = 0;
@@ -139,7 +150,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 n += __builtin_popcount(bits[g]);
                 groups += bits[g] != 0;
             }
-            if (!mt && packet_pairs_pay(n, f.count, groups) && packet_axes(r, bits, perm)) {
+            if (!mt && packet_pairs_pay(n, f.count, groups) && (axes ? copy_axes(perm, axes_all) : packet_axes(r, bits, perm))) {
                 /* a few rays: the leaf's (ray, triangle) pairs, W per operation */
                 RS_COUNT(st, nodes_active, n);
                 packet_leaf_pairs(s, f.child, f.count, r, bits, perm, any, st, tf, best);
@@ -148,8 +159,12 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                     if (!bits[g]) continue;
                     const int active = __builtin_popcount(bits[g]);
                     RS_COUNT(st, nodes_active, active);
-                    leaf_intersect_shared(s, f.child, f.count, &r[g], lanes_of(bits[g]), mt, any, active, st, &tf[g],
-                                          &best[g]);
+                    if (axes)
+                        leaf_intersect_axes(s, f.child, f.count, &r[g], lanes_of(bits[g]), any, active, st, &tf[g],
+                                            &best[g], axes_all);
+                    else
+                        leaf_intersect_shared(s, f.child, f.count, &r[g], lanes_of(bits[g]), mt, any, active, st,
+                                              &tf[g], &best[g]);
                 }
             }
             if (any)
