@@ -160,10 +160,11 @@ typedef enum rs_kernel {
                               than single_below continue one ray at a time, each ray against
                               all W children at once (Benthin et al. 2012) */
     RS_KERNEL_WIDE_PACKET = 4 /* packets over the W-ary tree, for coherent rays laid out as pixel
-                              blocks (like the packet kernel): 16 consecutive rays sharing
-                              direction signs meet all W children of a node in one frustum
-                              test; other packets, W rays each, test every child against
-                              each ray */
+                              blocks (like the packet kernel): 16 consecutive rays at W = 4,
+                              32 at W = 8, 64 at W = 16 (4x4 blocks one after another),
+                              sharing direction signs, meet all W children of a node in one
+                              frustum test; other packets, W rays each, test every child
+                              against each ray */
 } rs_kernel;
 
 /* SIMD-efficiency and work counters (definitions in docs/performance.md). A W-wide

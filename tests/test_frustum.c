@@ -27,8 +27,13 @@ static double uniform(void) /* [0, 1) */
 
 static float range(double lo, double hi) { return (float)(lo + (hi - lo) * uniform()); }
 
+/* Rays of one frustum packet: 16 at W = 4, 32 at W = 8, 64 at W = 16 (FP_RAYS of
+   kernels/trace/frustum.h; packet_rays finds it from the check itself). */
+#define MAX_PACKET 64
+
 typedef struct packet {
-    float ox[16], oy[16], oz[16], dx[16], dy[16], dz[16], tn[16], tf[16];
+    float ox[MAX_PACKET], oy[MAX_PACKET], oz[MAX_PACKET], dx[MAX_PACKET], dy[MAX_PACKET], dz[MAX_PACKET],
+        tn[MAX_PACKET], tf[MAX_PACKET];
 } packet;
 
 static rs_rays view(packet *p) { return (rs_rays){ p->ox, p->oy, p->oz, p->dx, p->dy, p->dz, p->tn, p->tf }; }
@@ -85,17 +90,33 @@ static void make_boxes(const packet *p, int n, double scale, float *boxes, int n
     }
 }
 
+/* The rays of the check's packet at its width: the largest n it does not refuse. */
+static int packet_rays(frustum_fn fn, int W)
+{
+    packet p;
+    make_packet(&p, MAX_PACKET, 1.0, 0);
+    float boxes[16 * 6];
+    make_boxes(&p, MAX_PACKET, 1.0, boxes, W);
+    rs_rays r = view(&p);
+    unsigned kept, met;
+    for (int n = MAX_PACKET; n > 1; n /= 2)
+        if (fn(&r, (size_t)n, boxes, W, &kept, &met) != -1) return n;
+    return 1;
+}
+
 static void conservative(int wi)
 {
     const frustum_fn fns[3] = { rs_frustum_check_w4, rs_frustum_check_w8, rs_frustum_check_w16 };
     const int widths[3] = { 4, 8, 16 };
     const double scales[3] = { 1.0, 1e4, 1e6 };
     const int W = widths[wi];
+    const int P = packet_rays(fns[wi], W);
+    ok(P >= 16, "W=%d: the frustum packet holds %d rays", W, P);
     size_t trials = 0, qualified = 0, met_some = 0, loose = 0, culled = 0, wrong = 0;
     for (int si = 0; si < 3; si++)
         for (int k = 0; k < 4000; k++) {
             packet p;
-            const int n = k % 5 == 0 ? 1 + (int)(uniform() * 16) : 16;
+            const int n = k % 5 == 0 ? 1 + (int)(uniform() * P) : P;
             make_packet(&p, n, scales[si], k % 2);
             float boxes[16 * 6];
             make_boxes(&p, n, scales[si], boxes, W);
@@ -119,26 +140,26 @@ static void conservative(int wi)
 
     /* packets the frustum path must refuse */
     packet p;
-    make_packet(&p, 16, 1.0, 0);
+    make_packet(&p, P, 1.0, 0);
     float boxes[16 * 6];
-    make_boxes(&p, 16, 1.0, boxes, W);
+    make_boxes(&p, P, 1.0, boxes, W);
     unsigned kept, met;
     rs_rays r = view(&p);
     packet m = p;
-    m.dx[5] = -m.dx[5];
+    m.dx[P - 5] = -m.dx[P - 5];
     r = view(&m);
-    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: mixed direction signs: not a frustum", W);
+    ok(fns[wi](&r, (size_t)P, boxes, W, &kept, &met) == 0, "W=%d: mixed direction signs: not a frustum", W);
     m = p;
-    m.dy[3] = 0.0f;
+    m.dy[P - 3] = 0.0f;
     r = view(&m);
-    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: a zero direction component: not a frustum", W);
+    ok(fns[wi](&r, (size_t)P, boxes, W, &kept, &met) == 0, "W=%d: a zero direction component: not a frustum", W);
     m = p;
-    m.tn[7] = -1.0f;
+    m.tn[P - 7] = -1.0f;
     r = view(&m);
-    ok(fns[wi](&r, 16, boxes, W, &kept, &met) == 0, "W=%d: a negative tnear: not a frustum", W);
+    ok(fns[wi](&r, (size_t)P, boxes, W, &kept, &met) == 0, "W=%d: a negative tnear: not a frustum", W);
     r = view(&p);
-    ok(fns[wi](&r, 17, boxes, W, &kept, &met) == -1 && fns[wi](&r, 16, boxes, W + 1, &kept, &met) == -1,
-       "W=%d: more than 16 rays or W children: refused", W);
+    ok(fns[wi](&r, (size_t)P + 1, boxes, W, &kept, &met) == -1 && fns[wi](&r, (size_t)P, boxes, W + 1, &kept, &met) == -1,
+       "W=%d: more than %d rays or W children: refused", W, P);
     /* a ray exactly along a box's edge line: its corner points are on the ray */
     packet e;
     make_packet(&e, 1, 1.0, 0);

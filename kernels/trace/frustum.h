@@ -29,7 +29,10 @@
  * from the same leaf tests as the ray-by-ray path, so the records are the same but for the
  * order in which equal-t triangles are met (ties). Other packets take the ray-by-ray path
  * above, group by group. */
-enum { FP_RAYS = 16, FP_GROUPS = RS_W >= FP_RAYS ? 1 : FP_RAYS / RS_W };
+/* The packet: 16 rays at W = 4, 32 at W = 8, 64 at W = 16 (one node test for more rays;
+   16 at every width ran 1.2-1.3x slower on primary rays at W = 16, 128 slower again:
+   docs/performance.md, session 16), FP_GROUPS groups of W. */
+enum { FP_RAYS = RS_W == 16 ? 64 : RS_W == 8 ? 32 : 16, FP_GROUPS = RS_W >= FP_RAYS ? 1 : FP_RAYS / RS_W };
 
 /* The packet's bounds, per axis a: the node plane rows of the near and far sides, the
    origins that give the smallest near and the largest far difference, the range of the

@@ -1,7 +1,8 @@
 /* Packet traversal of the wide tree (bvh/wide.h), the arrangement of Embree's coherent
  * packet calls (Wald, Benthin & Boulos 2008 for the wide nodes), in two forms:
- * - the frustum path (below): a packet of FP_RAYS = 16 consecutive rays (the caller lays
- *   them out as a 4x4 pixel block) whose rays share direction signs meets all W children
+ * - the frustum path (below): a packet of FP_RAYS consecutive rays (16 at W = 4, 32 at
+ *   W = 8, 64 at W = 16; the caller lays them out as 4x4 pixel blocks, one after
+ *   another) whose rays share direction signs meets all W children
  *   of a node in one W-lane operation against bounds that hold for every ray, and a leaf
  *   ray by ray;
  * - the ray-by-ray path, for every other packet: W consecutive rays (2x2 pixels at W = 4,
