@@ -109,13 +109,6 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
 
 /* --- The frustum path (frustum.h: the bounds, why they are conservative) --------------- */
 
-/* perm[] = from[] (3 axes); 1. */
-static inline int copy_axes(int perm[3], const int from[3])
-{
-    perm[0] = from[0]; perm[1] = from[1]; perm[2] = from[2];
-    return 1;
-}
-
 typedef struct fpframe {
     uint32_t child, count;     /* inner node (count 0) or leaf triangles */
     float t;                   /* the packet's entry distance (at most every ray's) */
@@ -151,10 +144,14 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 n += __builtin_popcount(bits[g]);
                 groups += bits[g] != 0;
             }
-            if (!mt && packet_pairs_pay(n, f.count, groups) && (axes ? copy_axes(perm, axes_all) : packet_axes(r, bits, perm))) {
+            /* the axes the pairs path would test with, where it pays and the rays share them */
+            const int *pairs_perm = NULL;
+            if (!mt && packet_pairs_pay(n, f.count, groups))
+                pairs_perm = axes ? axes_all : packet_axes(r, bits, perm) ? perm : NULL;
+            if (pairs_perm) {
                 /* a few rays: the leaf's (ray, triangle) pairs, W per operation */
                 RS_COUNT(st, nodes_active, n);
-                packet_leaf_pairs(s, f.child, f.count, r, bits, perm, any, st, tf, best);
+                packet_leaf_pairs(s, f.child, f.count, r, bits, pairs_perm, any, st, tf, best);
             } else {
                 for (int g = 0; g < FP_GROUPS; g++) {
                     if (!bits[g]) continue;
