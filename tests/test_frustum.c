@@ -112,6 +112,7 @@ static void conservative(int wi)
     const int W = widths[wi];
     const int P = packet_rays(fns[wi], W);
     ok(P >= 16, "W=%d: the frustum packet holds %d rays", W, P);
+    if (P < 16) return; /* the trials below change rays P - 7 .. P - 3 */
     size_t trials = 0, qualified = 0, met_some = 0, loose = 0, culled = 0, wrong = 0;
     for (int si = 0; si < 3; si++)
         for (int k = 0; k < 4000; k++) {
