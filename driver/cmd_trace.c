@@ -39,7 +39,7 @@ static void usage(void)
            "  --width W          SIMD width of wide/stream/packet: 4 | 8 | 16 (default %u: 16 where\n"
            "                     the library was built for AVX-512, else 8)\n"
            "  --stream-size N    rays per stream, 1..16777216 (default: the scene's, %d up to about\n"
-           "                     a million triangles, more for larger scenes: raysift info)\n"
+           "                     200,000 triangles, more for larger scenes: raysift info)\n"
            "  --single-below N   wide: substreams under N rays go one ray at a time, 1..16777216\n"
            "                     (1: never; default %d) | always (single rays from the root)\n"
            "  --stats            print SIMD efficiency and work per ray (stdout)\n"

@@ -191,7 +191,7 @@ typedef struct rs_options {
     size_t stream_size;   /* most rays per stream (stream and wide kernels); 0 (what
                              rs_options_default sets) = the scene's choice,
                              rs_scene_info.stream_size (RS_STREAM_SIZE_DEFAULT for scenes up
-                             to about a million triangles, more for larger ones);
+                             to about 200,000 triangles, more for larger ones);
                              a call's n rays go in streams of equal size (to one ray), as few
                              as this allows, their number a multiple of threads */
     unsigned threads;     /* OpenMP threads splitting the rays; 0 or 1 = the calling thread only */
@@ -202,9 +202,11 @@ typedef struct rs_options {
 
 /* Default of rs_options.single_below, chosen by measurement (docs/performance.md). */
 #define RS_SINGLE_BELOW_DEFAULT 1
-/* Smallest stream size a scene chooses (65,536 rays: the paper's 64x64-pixel tiles at
-   16 spp; docs/performance.md), and the largest (2^20 rays). */
-#define RS_STREAM_SIZE_DEFAULT 65536
+/* Smallest stream size a scene chooses (16,384 rays: 32x32-pixel tiles at 16 spp; 1.8 MB
+   of workspace per thread, where 65,536 rays' 7.1 MB competed with the scene and the other
+   threads for the shared last-level cache; docs/performance.md, "Stream size"), and the
+   largest (2^20 rays). */
+#define RS_STREAM_SIZE_DEFAULT 16384
 #define RS_STREAM_SIZE_MAX_DEFAULT 1048576
 
 /* Fills *opt with the defaults. */

@@ -147,7 +147,8 @@ static void check_set(const char *scene, const char *kind, const rs_scene *s, co
 static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
     rs_rays rays = ray_buffer_view(rb);
-    size_t nmax = rb->count < RS_STREAM_SIZE_DEFAULT ? rb->count : RS_STREAM_SIZE_DEFAULT;
+    enum { LONGEST = 65536 }; /* longer than the default stream (RS_STREAM_SIZE_DEFAULT) */
+    size_t nmax = rb->count < LONGEST ? rb->count : LONGEST;
     rs_hit *ref = malloc(nmax * sizeof *ref), *h = malloc(nmax * sizeof *h);
     rs_options o;
     rs_options_default(&o);
@@ -155,8 +156,8 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
     rs_trace_closest(s, &rays, nmax, ref, &o);
     for (int wi = 0; wi < 3; wi++) {
         unsigned w = widths[wi];
-        /* the emulated 16-lane kernels (w16_emulated): a quarter of the default stream */
-        const size_t longest = w == 16 && w16_emulated() ? RS_STREAM_SIZE_DEFAULT / 4 : RS_STREAM_SIZE_DEFAULT;
+        /* the emulated 16-lane kernels (w16_emulated): a quarter of it */
+        const size_t longest = w == 16 && w16_emulated() ? LONGEST / 4 : LONGEST;
         size_t lens[5] = { 1, w - 1, w + 1, 1000, longest };
         size_t bad = 0, ran = 0;
         for (int li = 0; li < 5; li++) {
