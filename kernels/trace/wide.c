@@ -179,14 +179,19 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                 pos += cnt[c];
             }
             if (!pack) pos = top + (size_t)nc * stride;
-            /* pushed largest key first (any hit: the highest slot), so the smallest is on top */
+            /* pushed largest key first (any hit: the highest slot), so the smallest is on
+               top; every leaf child's triangles asked for now (its visit is near: leaf
+               children come first in the closest-hit order and are batched; the
+               leaf-stage gathers waited on memory otherwise: dragon 1.2-1.3x, conference
+               and forest 1.1x, docs/performance.md, session 17) */
             for (size_t q = 0; q < k; q++) {
                 visit *u = &kids[key[any ? k - 1 - q : q] & 31];
                 u->release = pos;
+                if (u->ref.count > 0) rs_leaf_prefetch(s, u->ref.child, u->ref.count);
                 stack[sp++] = *u;
             }
-            /* and the one visited right now, which nobody has asked for yet */
-            if (k > 0) prefetch_ref(s, t, stack[sp - 1].ref);
+            /* and the inner node visited right now, which nobody has asked for yet */
+            if (k > 0 && stack[sp - 1].ref.count == 0) prefetch_ref(s, t, stack[sp - 1].ref);
         }
         free(stack);
     }
