@@ -121,6 +121,7 @@ static int all_stream(stream_ws *w, const rs_scene *s, const rs_wbvh *t, const r
     stack[sp++] = (all_visit){ { 0, 0 }, 0, nv, nv };
     while (sp > 0) {
         const all_visit v = stack[--sp];
+        if (sp > 0 && stack[sp - 1].ref.count == 0) prefetch_ref(s, t, stack[sp - 1].ref); /* the visit after this one */
         if (v.ref.count > 0) {
             all_leaf(w, s, v.ref.child, v.ref.count, w->pool + v.off, v.len, mt, once, o);
             continue;
@@ -138,6 +139,7 @@ static int all_stream(stream_ws *w, const rs_scene *s, const rs_wbvh *t, const r
             if (cnt[c] == 0) continue;
             if (pos != top + (size_t)c * stride)
                 memmove(w->pool + pos, w->pool + top + (size_t)c * stride, cnt[c] * sizeof(int32_t));
+            if (nd->count[c] > 0) rs_leaf_prefetch(s, nd->child[c], nd->count[c]); /* as the wide kernel does */
             stack[sp++] = (all_visit){ { nd->child[c], nd->count[c] }, pos, cnt[c], 0 };
             pos += cnt[c];
         }
