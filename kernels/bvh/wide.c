@@ -36,6 +36,29 @@ static void clear_node(uint32_t *w, unsigned n)
     }
 }
 
+/* Replaces slot j (an inner binary node) by the leaves of its subtree, in depth-first
+   order (the first in slot j, the others appended from slot k, room for them assumed);
+   returns the new slot count. */
+static unsigned absorb(const rs_node *nodes, uint32_t *slot, unsigned j, unsigned k)
+{
+    uint32_t stack[RS_BVH_MAX_DEPTH + 2];
+    int sp = 0, first = 1;
+    stack[sp++] = slot[j];
+    while (sp > 0) {
+        const uint32_t x = stack[--sp];
+        if (nodes[x].count == 0) {
+            stack[sp++] = nodes[x].index + 1;
+            stack[sp++] = nodes[x].index;
+        } else if (first) {
+            slot[j] = x;
+            first = 0;
+        } else {
+            slot[k++] = x;
+        }
+    }
+    return k;
+}
+
 int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const float *order, rs_wbvh *out)
 {
     memset(out, 0, sizeof *out);
@@ -49,6 +72,11 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
     /* pending (binary node, wide node) pairs; at most one per wide node */
     uint32_t *todo = malloc(2 * cap * sizeof(uint32_t));
     if (!w || !todo) { free(w); free(todo); return -1; }
+    /* leaves under each binary node (children come after their parent) */
+    uint32_t *nleaf = malloc(node_count * sizeof(uint32_t));
+    if (!nleaf) { free(w); free(todo); return -1; }
+    for (size_t i = node_count; i-- > 0;)
+        nleaf[i] = nodes[i].count > 0 ? 1u : nleaf[nodes[i].index] + nleaf[nodes[i].index + 1];
     size_t used = 1, ntodo = 0;
     todo[ntodo++] = 0;
     todo[ntodo++] = 0;
@@ -71,6 +99,10 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
                 if (c->count == 0 && half_area(c) > best_area) { best = (int)j; best_area = half_area(c); }
             }
             if (best < 0) break;
+            if (nleaf[slot[best]] - 1 <= n - k) {
+                k = absorb(nodes, slot, (unsigned)best, k);
+                continue;
+            }
             uint32_t c = nodes[slot[best]].index;
             slot[best] = c;
             slot[k++] = c + 1;
@@ -99,6 +131,7 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
             }
     }
     free(todo);
+    free(nleaf);
     out->nodes = w;
     out->node_count = used;
     out->arity = n;

@@ -16,7 +16,11 @@
  *
  * Collapse (Wald et al. 2008): starting from a binary node's two children, the inner child
  * of largest surface area is replaced by its two children until N slots are filled or
- * only leaves remain; each remaining inner child becomes a wide node. A node's used slots
+ * only leaves remain, except that a chosen child whose whole subtree's leaves fit in the
+ * free slots is replaced by all of them at once (so that a small subtree does not end up
+ * as a wide node of a few slots, which costs as many cache lines as a full one: the
+ * dragon's 16-wide tree 33.3 -> 21.8 MB, docs/performance.md, session 17); each remaining
+ * inner child becomes a wide node. A node's used slots
  * come first, in occlusion-first order (occlusion.h: the any-hit kernels visit a node's
  * children in slot order), and the subtrees of its inner slots are laid out depth first
  * in slot order (the lowest slot's nodes right after the node's children), the order in
