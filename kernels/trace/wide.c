@@ -182,8 +182,8 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
             /* pushed largest key first (any hit: the highest slot), so the smallest is on
                top; every leaf child's triangles asked for now (its visit is near: leaf
                children come first in the closest-hit order and are batched; the
-               leaf-stage gathers waited on memory otherwise: dragon 1.2-1.3x, conference
-               and forest 1.1x, docs/performance.md, session 17) */
+               leaf-stage gathers waited on memory otherwise: the dragon's bounce rays
+               1.19x at W = 16, docs/performance.md, session 17) */
             for (size_t q = 0; q < k; q++) {
                 visit *u = &kids[key[any ? k - 1 - q : q] & 31];
                 u->release = pos;
