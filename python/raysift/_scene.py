@@ -202,6 +202,13 @@ class Scene:
         h = self._trace(rays, _lib.QUERY_CLOSEST, options)
         return _hits(h)
 
+    def _intersect_prims(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
+                         tfar: ArrayLike = math.inf, **options: Any) -> NDArray[np.int64]:
+        """``intersect(...).prim`` without the other columns (the trimesh adapter's
+        intersects_first)."""
+        rays = _Rays(origins, directions, tnear, tfar)
+        return _prims(self._trace(rays, _lib.QUERY_CLOSEST, options))
+
     def occluded(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
                  tfar: ArrayLike = math.inf, **options: Any) -> NDArray[np.bool_]:
         """True for each ray that hits any triangle in (tnear, tfar] (always the same as
@@ -344,7 +351,11 @@ def _options(options: dict[str, Any]) -> _lib.Options:
     return o
 
 
+def _prims(h: np.ndarray) -> NDArray[np.int64]:
+    # RS_INVALID (0xFFFFFFFF) read as int32 is -1, and every triangle index is below 2^31
+    # (rs_scene_create refuses more): one conversion, no masking pass
+    return h["prim"].view(np.int32).astype(np.int64)
+
+
 def _hits(h: np.ndarray) -> Hits:
-    prim = h["prim"].astype(np.int64)
-    prim[prim == _lib.RS_INVALID] = -1
-    return Hits(h["t"].copy(), prim, h["u"].copy(), h["v"].copy())
+    return Hits(h["t"].copy(), _prims(h), h["u"].copy(), h["v"].copy())

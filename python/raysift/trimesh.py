@@ -81,7 +81,7 @@ class RayMeshIntersector:
         """Index of the first triangle each ray hits (t >= 0), or -1: (n,) int64."""
         o, d = self._rays(ray_origins, ray_directions)
         _, scene, shift, _, _ = self._state()
-        return scene.intersect(o - shift, d, tnear=_TNEAR, **self._options).prim
+        return scene._intersect_prims(o - shift, d, tnear=_TNEAR, **self._options)
 
     def intersects_any(self, ray_origins: ArrayLike, ray_directions: ArrayLike) -> NDArray[np.bool_]:
         """Whether each ray hits the mesh (t >= 0): (n,) bool."""
