@@ -302,6 +302,17 @@ RS_API rs_status rs_trace_arrays(const rs_scene *scene, const rs_ray_arrays *ray
                                  size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
                                  const rs_options *opt);
 
+/* rs_trace_arrays on origins translated by -shift: origin coordinate k of every ray is
+   read as the float nearest to (x - shift[k]) computed in double (a float32 x widened
+   first), so that a caller who built the scene from vertices translated the same way (in
+   double, then rounded: to keep a mesh far from the origin precise) need not make a
+   translated copy of its rays; the same records as rs_trace_arrays on such a copy, bit for
+   bit. shift NULL: rs_trace_arrays. RS_ERR_ARGUMENT also for a shift that is not finite.
+   Since 0.3. */
+RS_API rs_status rs_trace_arrays_shifted(const rs_scene *scene, const rs_ray_arrays *rays, const double *shift,
+                                         size_t n, rs_query query, size_t max_hits, rs_hit *hits, uint32_t *counts,
+                                         unsigned flags, const rs_options *opt);
+
 /* Every hit of a call, packed: no per-ray slots to size beforehand. Since 0.3. */
 typedef struct rs_hit_list {
     rs_hit *hits; /* size records, ray-major (ray 0's first), each ray's sorted as in
@@ -331,6 +342,13 @@ RS_API rs_status rs_trace_all_list(const rs_scene *scene, const rs_rays *rays, s
 RS_API rs_status rs_trace_all_list_arrays(const rs_scene *scene, const rs_ray_arrays *rays, size_t n,
                                           size_t max_hits, uint32_t *counts, unsigned flags,
                                           const rs_options *opt, rs_hit_list *out);
+
+/* The same with origins translated by -shift, as rs_trace_arrays_shifted reads them (shift
+   NULL: rs_trace_all_list_arrays; a shift that is not finite: RS_ERR_ARGUMENT, out
+   {NULL, 0}). Since 0.3. */
+RS_API rs_status rs_trace_all_list_arrays_shifted(const rs_scene *scene, const rs_ray_arrays *rays,
+                                                  const double *shift, size_t n, size_t max_hits, uint32_t *counts,
+                                                  unsigned flags, const rs_options *opt, rs_hit_list *out);
 
 /* Frees what a list holds and sets it to {NULL, 0}; NULL, or an empty list: nothing. */
 RS_API void rs_hit_list_free(rs_hit_list *list);

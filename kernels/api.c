@@ -1,6 +1,7 @@
 /* The public trace entry points for closest and any hit (every hit: api_all.c): validate
  * arguments, resolve options, split the rays over OpenMP threads when asked, and dispatch
  * to a kernel (and to its counting variant when the caller wants statistics). */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -167,7 +168,7 @@ rs_status rs_trace_closest(const rs_scene *s, const rs_rays *rays, size_t n, rs_
                            const rs_options *opt)
 {
     if (!rays) return RS_ERR_ARGUMENT;
-    const ray_source src = { rays, NULL };
+    const ray_source src = { rays, NULL, NULL };
     return trace(s, &src, n, hits, opt, 0);
 }
 
@@ -175,15 +176,23 @@ rs_status rs_trace_any(const rs_scene *s, const rs_rays *rays, size_t n, rs_hit 
                        const rs_options *opt)
 {
     if (!rays) return RS_ERR_ARGUMENT;
-    const ray_source src = { rays, NULL };
+    const ray_source src = { rays, NULL, NULL };
     return trace(s, &src, n, hits, opt, 1);
 }
 
 rs_status rs_trace_arrays(const rs_scene *s, const rs_ray_arrays *r, size_t n, rs_query query, size_t max_hits,
                           rs_hit *hits, uint32_t *counts, unsigned flags, const rs_options *opt)
 {
+    return rs_trace_arrays_shifted(s, r, NULL, n, query, max_hits, hits, counts, flags, opt);
+}
+
+rs_status rs_trace_arrays_shifted(const rs_scene *s, const rs_ray_arrays *r, const double *shift, size_t n,
+                                  rs_query query, size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
+                                  const rs_options *opt)
+{
     if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64)) return RS_ERR_ARGUMENT;
-    const ray_source src = { NULL, r };
+    if (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2]))) return RS_ERR_ARGUMENT;
+    const ray_source src = { NULL, r, shift };
     switch (query) {
     case RS_QUERY_CLOSEST: return trace(s, &src, n, hits, opt, 0);
     case RS_QUERY_ANY: return trace(s, &src, n, hits, opt, 1);

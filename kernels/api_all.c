@@ -3,6 +3,7 @@
  * library), rs_count_crossings and rs_points_inside. Each splits the rays into chunks of
  * 1,024 that the threads take dynamically and runs one all-hits walk on each
  * (trace/all.c over the binary tree, trace/all_wide.c over a wide tree: the same records). */
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -118,7 +119,7 @@ rs_status rs_trace_all(const rs_scene *s, const rs_rays *rays, size_t n, size_t 
                        uint32_t *counts, unsigned flags, const rs_options *opt)
 {
     if (!rays) return RS_ERR_ARGUMENT;
-    const ray_source src = { rays, NULL };
+    const ray_source src = { rays, NULL, NULL };
     return rs_all_hits_source(s, &src, n, max_hits, hits, counts, flags, opt);
 }
 
@@ -146,7 +147,7 @@ rs_status rs_points_inside(const rs_scene *s, const float *points, size_t n, uin
         /* block b of the points: the same arrays, shifted */
         rs_ray_arrays rb = r;
         rb.org = points + 3 * b;
-        const ray_source sb = { NULL, &rb };
+        const ray_source sb = { NULL, &rb, NULL };
         st = rs_all_hits_source(s, &sb, m, 0, NULL, cnt, RS_ALL_EXACTLY_ONCE, &o);
         for (size_t i = 0; st == RS_OK && i < m; i++) inside[b + i] = (uint8_t)(cnt[i] & 1u);
     }
@@ -307,18 +308,26 @@ rs_status rs_trace_all_list(const rs_scene *s, const rs_rays *rays, size_t n, si
         if (out) *out = (rs_hit_list){ NULL, 0 };
         return RS_ERR_ARGUMENT;
     }
-    const ray_source src = { rays, NULL };
+    const ray_source src = { rays, NULL, NULL };
     return all_list(s, &src, n, max_hits, counts, flags, opt, out);
 }
 
 rs_status rs_trace_all_list_arrays(const rs_scene *s, const rs_ray_arrays *r, size_t n, size_t max_hits,
                                    uint32_t *counts, unsigned flags, const rs_options *opt, rs_hit_list *out)
 {
-    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64)) {
+    return rs_trace_all_list_arrays_shifted(s, r, NULL, n, max_hits, counts, flags, opt, out);
+}
+
+rs_status rs_trace_all_list_arrays_shifted(const rs_scene *s, const rs_ray_arrays *r, const double *shift, size_t n,
+                                           size_t max_hits, uint32_t *counts, unsigned flags, const rs_options *opt,
+                                           rs_hit_list *out)
+{
+    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64) ||
+        (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2])))) {
         if (out) *out = (rs_hit_list){ NULL, 0 };
         return RS_ERR_ARGUMENT;
     }
-    const ray_source src = { NULL, r };
+    const ray_source src = { NULL, r, shift };
     return all_list(s, &src, n, max_hits, counts, flags, opt, out);
 }
 

@@ -15,6 +15,8 @@
 typedef struct ray_source {
     const rs_rays *soa;         /* one of the two is set */
     const rs_ray_arrays *arrays;
+    const double *shift;        /* arrays only: NULL, or the 3 values subtracted from every
+                                   origin in double before rounding (rs_trace_arrays_shifted) */
 } ray_source;
 
 /* Floats of SoA workspace per ray of a chunk, for a ray_source with arrays. */
@@ -45,13 +47,34 @@ static inline void source_component(const void *base, ptrdiff_t stride, size_t b
     }
 }
 
-/* Rays [b, b + m) of r as SoA arrays in buf (8 * m floats): *out views them as rays 0..m-1. */
-static inline void source_transpose(const rs_ray_arrays *r, size_t b, size_t m, float *buf, rs_rays *out)
+/* Component k of elements [b, b + m) of an array, less shift, as source_component: the
+   difference in double (a float32 element widened exactly), then rounded to nearest, so
+   the float of (x - shift) computed in double and rounded, as numpy's (o - shift) in
+   float64 cast to float32 gives it. */
+static inline void source_component_shifted(const void *base, ptrdiff_t stride, size_t b, size_t m, int k,
+                                            rs_real type, double shift, float *out)
+{
+    const char *p = (const char *)base + (ptrdiff_t)b * stride + (ptrdiff_t)k * (type == RS_REAL_FLOAT64 ? 8 : 4);
+    if (type == RS_REAL_FLOAT64) {
+#pragma omp simd
+        for (size_t i = 0; i < m; i++) out[i] = (float)(*(const double *)(const void *)(p + (ptrdiff_t)i * stride) - shift);
+    } else {
+#pragma omp simd
+        for (size_t i = 0; i < m; i++)
+            out[i] = (float)((double)*(const float *)(const void *)(p + (ptrdiff_t)i * stride) - shift);
+    }
+}
+
+/* Rays [b, b + m) of r (origins less shift[], when shift is not NULL) as SoA arrays in
+   buf (8 * m floats): *out views them as rays 0..m-1. */
+static inline void source_transpose(const rs_ray_arrays *r, const double *shift, size_t b, size_t m, float *buf,
+                                    rs_rays *out)
 {
     float *a[8];
     for (int k = 0; k < 8; k++) a[k] = buf + (size_t)k * m;
     for (int k = 0; k < 3; k++) {
-        source_component(r->org, r->org_stride, b, m, k, r->type, a[k]);
+        if (shift) source_component_shifted(r->org, r->org_stride, b, m, k, r->type, shift[k], a[k]);
+        else source_component(r->org, r->org_stride, b, m, k, r->type, a[k]);
         source_component(r->dir, r->dir_stride, b, m, k, r->type, a[3 + k]);
     }
     const float tn0 = r->tnear ? source_value(r->tnear, 0, 0, 0, r->type) : 0.0f;
@@ -93,7 +116,7 @@ static inline int source_buffers(const ray_source *src, size_t chunk, size_t thr
 static inline const rs_rays *source_chunk(const ray_source *src, size_t b, size_t e, float *buf, rs_rays *tmp, size_t *first)
 {
     if (src->soa) { *first = b; return src->soa; }
-    source_transpose(src->arrays, b, e - b, buf, tmp);
+    source_transpose(src->arrays, src->shift, b, e - b, buf, tmp);
     *first = 0;
     return tmp;
 }

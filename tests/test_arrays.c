@@ -6,6 +6,9 @@
  *   - closest, any, all (kept hits and counts), counts only; every kernel at W = 8, and
  *     2 threads; more rays than one stream, on one thread and on two;
  *   - float64 values that are not floats are rounded to nearest as read;
+ *   - rs_trace_arrays_shifted and rs_trace_all_list_arrays_shifted against the same calls
+ *     on a copy of the origins translated in double and rounded (float64 and float32
+ *     origins about 1e5 from the origin), record for record;
  *   - bad arguments are refused. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -186,6 +189,85 @@ static void check_arguments(void)
     rs_scene_destroy(s);
 }
 
+/* Origins translated in double and rounded, by the library (the shifted calls) and by the
+   caller (a translated copy): the same records. */
+static void check_shifted(void)
+{
+    scene_data sd;
+    rs_scene *s0 = NULL;
+    if (tu_load("proc:sphere:100", &sd, &s0) != 0) { ok(0, "proc:sphere:100 loads"); return; }
+    /* the caller's world: the scene stands about 1e5 from the origin there, and was built
+       relative to the point at (rays given in world coordinates) */
+    const double at[3] = { 1.0e5 + 0.3, -2.5e4 - 0.7, 3.3e4 + 0.1 };
+    ray_buffer rb;
+    raygen_random(s0, tu_fast() ? 5000 : 20000, 11, &rb);
+    const size_t n = rb.count;
+    const rs_rays r = ray_buffer_view(&rb);
+    double *wo = malloc(n * 3 * sizeof(double)), *wd = malloc(n * 3 * sizeof(double));
+    float *wo32 = malloc(n * 3 * sizeof(float)), *so = malloc(n * 3 * sizeof(float)), *so32 = malloc(n * 3 * sizeof(float));
+    float *sd32 = malloc(n * 3 * sizeof(float));
+    for (size_t i = 0; i < n; i++) {
+        const float o[3] = { r.org_x[i], r.org_y[i], r.org_z[i] }, d[3] = { r.dir_x[i], r.dir_y[i], r.dir_z[i] };
+        for (int k = 0; k < 3; k++) {
+            wo[3 * i + k] = (double)o[k] + at[k] + 1.0 / 7.0; /* not a float: rounding matters */
+            wd[3 * i + k] = d[k];
+            sd32[3 * i + k] = d[k];
+            wo32[3 * i + k] = (float)wo[3 * i + k];
+            so[3 * i + k] = (float)(wo[3 * i + k] - at[k]);            /* the caller's copy */
+        }
+    }
+    /* the copy of the float32 origins, in a loop of its own: computed in the loop above,
+       GCC 12 at -O3 gave it the float64 copy's values (the rounding to float32 lost) */
+    for (size_t j = 0; j < 3 * n; j++) so32[j] = (float)((double)wo32[j] - at[j % 3]);
+    const rs_ray_arrays w64 = { RS_REAL_FLOAT64, wo, wd, 24, 24, NULL, NULL, 0, 0 };
+    const rs_ray_arrays w32 = { RS_REAL_FLOAT32, wo32, sd32, 12, 12, NULL, NULL, 0, 0 };
+    const rs_ray_arrays c64 = { RS_REAL_FLOAT32, so, sd32, 12, 12, NULL, NULL, 0, 0 };
+    const rs_ray_arrays c32 = { RS_REAL_FLOAT32, so32, sd32, 12, 12, NULL, NULL, 0, 0 };
+    rs_hit *want = malloc(n * sizeof *want), *got = malloc(n * sizeof *got);
+    uint32_t *wc = malloc(n * sizeof *wc), *gc = malloc(n * sizeof *gc);
+    int bad = 0, hits = 0;
+    for (int kind = 0; kind < TEST_KINDS; kind++) {
+        rs_options o;
+        test_kind_options(&o, kind, 8);
+        o.threads = 2;
+        for (int q = 0; q < 2; q++) {
+            const rs_query query = q ? RS_QUERY_ANY : RS_QUERY_CLOSEST;
+            bad += rs_trace_arrays(s0, &c64, n, query, 0, want, NULL, 0, &o) != RS_OK;
+            bad += rs_trace_arrays_shifted(s0, &w64, at, n, query, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
+            bad += rs_trace_arrays(s0, &c32, n, query, 0, want, NULL, 0, &o) != RS_OK;
+            bad += rs_trace_arrays_shifted(s0, &w32, at, n, query, 0, got, NULL, 0, &o) != RS_OK || !same_hits(want, got, n);
+            for (size_t i = 0; i < n; i++) hits += want[i].prim != RS_INVALID;
+        }
+    }
+    ok(bad == 0 && hits > 0, "shifted closest and any hit (float64 and float32 origins, every kernel) = the calls on a "
+       "translated copy (%d differ; %d hits)", bad, hits);
+    rs_options o;
+    rs_options_default(&o);
+    o.threads = 2;
+    rs_hit_list lw = { NULL, 0 }, lg = { NULL, 0 };
+    int st = rs_trace_all_list_arrays(s0, &c64, n, SIZE_MAX, wc, RS_ALL_EXACTLY_ONCE, &o, &lw) == RS_OK &&
+             rs_trace_all_list_arrays_shifted(s0, &w64, at, n, SIZE_MAX, gc, RS_ALL_EXACTLY_ONCE, &o, &lg) == RS_OK;
+    ok(st && lw.size == lg.size && lw.size > 0 && !memcmp(wc, gc, n * sizeof *wc) &&
+           (lw.size == 0 || !memcmp(lw.hits, lg.hits, lw.size * sizeof *lw.hits)),
+       "shifted list of every hit = the list on a translated copy (%zu hits)", lw.size);
+    rs_hit_list_free(&lw);
+    rs_hit_list_free(&lg);
+    bad = rs_trace_arrays_shifted(s0, &w64, NULL, n, RS_QUERY_CLOSEST, 0, got, NULL, 0, &o) != RS_OK;
+    rs_trace_arrays(s0, &w64, n, RS_QUERY_CLOSEST, 0, want, NULL, 0, &o);
+    ok(!bad && same_hits(want, got, n), "shift NULL: rs_trace_arrays");
+    const double nan3[3] = { 0.0, __builtin_nan(""), 0.0 }, inf3[3] = { __builtin_inf(), 0.0, 0.0 };
+    rs_hit_list l = { (rs_hit *)1, 7 };
+    ok(rs_trace_arrays_shifted(s0, &w64, nan3, n, RS_QUERY_CLOSEST, 0, got, NULL, 0, &o) == RS_ERR_ARGUMENT &&
+           rs_trace_arrays_shifted(s0, &w64, inf3, n, RS_QUERY_ANY, 0, got, NULL, 0, &o) == RS_ERR_ARGUMENT &&
+           rs_trace_all_list_arrays_shifted(s0, &w64, nan3, n, 4, gc, 0, &o, &l) == RS_ERR_ARGUMENT && !l.hits && !l.size,
+       "a shift that is not finite is refused");
+    free(wo); free(wd); free(wo32); free(so); free(so32); free(sd32);
+    free(want); free(got); free(wc); free(gc);
+    ray_buffer_free(&rb);
+    rs_scene_destroy(s0);
+    scene_data_free(&sd);
+}
+
 int main(void)
 {
     check_scene("proc:sphere:200", tu_fast() ? 3000 : 20000, 0, TEST_KINDS, 2);
@@ -196,6 +278,7 @@ int main(void)
     check_scene("proc:sphere:50", many, 5, 1, 1);
     check_scene("proc:sphere:50", many, 5, 1, 2);
     check_rounding();
+    check_shifted();
     check_arguments();
     return tap_done();
 }

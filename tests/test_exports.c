@@ -121,8 +121,9 @@ int main(void)
         names_free(&api);
         return tap_done();
     }
-    /* 13 through 0.2; 0.3 adds rs_trace_all_list, rs_trace_all_list_arrays, rs_hit_list_free */
-    ok(api.n == 16, "include/raysift.h marks %d functions RS_API (16: the API)", api.n);
+    /* 13 through 0.2; 0.3 adds rs_trace_all_list, rs_trace_all_list_arrays, rs_hit_list_free,
+       rs_trace_arrays_shifted, rs_trace_all_list_arrays_shifted */
+    ok(api.n == 18, "include/raysift.h marks %d functions RS_API (18: the API)", api.n);
     if (nm_defined(so, 1, &exported) != 0) {
         ok(0, "nm -D %s", so);
         names_free(&api);

@@ -86,6 +86,11 @@ def _load() -> ctypes.CDLL:
                                     POINTER(c_uint32), c_uint, POINTER(Options)]),
         "rs_trace_all_list_arrays": (c_int, [c_void_p, POINTER(RayArrays), c_size_t, c_size_t, POINTER(c_uint32),
                                              c_uint, POINTER(Options), POINTER(HitList)]),
+        "rs_trace_arrays_shifted": (c_int, [c_void_p, POINTER(RayArrays), POINTER(c_double), c_size_t, c_int, c_size_t,
+                                            c_void_p, POINTER(c_uint32), c_uint, POINTER(Options)]),
+        "rs_trace_all_list_arrays_shifted": (c_int, [c_void_p, POINTER(RayArrays), POINTER(c_double), c_size_t,
+                                                     c_size_t, POINTER(c_uint32), c_uint, POINTER(Options),
+                                                     POINTER(HitList)]),
         "rs_hit_list_free": (None, [POINTER(HitList)]),
         "rs_points_inside": (c_int, [c_void_p, POINTER(c_float), c_size_t, POINTER(c_uint8), POINTER(Options)]),
     }

@@ -87,7 +87,11 @@ def _span(arr: np.ndarray, n: int, dtype: np.dtype, name: str) -> tuple[np.ndarr
 class _Rays:
     """The caller's rays as rs_ray_arrays, and the arrays it points into (kept alive)."""
 
-    def __init__(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike, tfar: ArrayLike):
+    def __init__(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike, tfar: ArrayLike,
+                 shift: Optional[np.ndarray] = None):
+        # shift: subtracted from every origin in double before rounding, by the library
+        # (rs_trace_arrays_shifted: the trimesh adapter's translation, without a copy)
+        self.shift = None if shift is None else (ctypes.c_double * 3)(*[float(x) for x in np.asarray(shift).reshape(3)])
         o = _vectors(origins, "origins")
         d = _vectors(directions, "directions")
         no = o.shape[0] if o.ndim == 2 else 1
@@ -198,7 +202,7 @@ class Scene:
         """The closest hit of each ray in (tnear, tfar]: ``Hits(t, prim, u, v)``, each of
         length n (prim -1 and t inf for a miss). Hits at the same t on two triangles (a
         ray through a shared edge) give one of them."""
-        rays = _Rays(origins, directions, tnear, tfar)
+        rays = _Rays(origins, directions, tnear, tfar, options.pop("_shift", None))
         h = self._trace(rays, _lib.QUERY_CLOSEST, options)
         return _hits(h)
 
@@ -206,14 +210,14 @@ class Scene:
                          tfar: ArrayLike = math.inf, **options: Any) -> NDArray[np.int64]:
         """``intersect(...).prim`` without the other columns (the trimesh adapter's
         intersects_first)."""
-        rays = _Rays(origins, directions, tnear, tfar)
+        rays = _Rays(origins, directions, tnear, tfar, options.pop("_shift", None))
         return _prims(self._trace(rays, _lib.QUERY_CLOSEST, options))
 
     def occluded(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
                  tfar: ArrayLike = math.inf, **options: Any) -> NDArray[np.bool_]:
         """True for each ray that hits any triangle in (tnear, tfar] (always the same as
         ``intersect(...).prim >= 0``, found faster)."""
-        rays = _Rays(origins, directions, tnear, tfar)
+        rays = _Rays(origins, directions, tnear, tfar, options.pop("_shift", None))
         h = self._trace(rays, _lib.QUERY_ANY, options)
         return h["prim"] != _lib.RS_INVALID
 
@@ -227,7 +231,7 @@ class Scene:
         lists it 0 or 2 times); False: every triangle the watertight test hits (a
         crossing through a shared edge can be listed at each of its triangles). Both
         faces count; a triangle is listed at most once per ray."""
-        rays = _Rays(origins, directions, tnear, tfar)
+        rays = _Rays(origins, directions, tnear, tfar, options.pop("_shift", None))
         flags = self._all_flags(exactly_once, options)
         cap = _SIZE_MAX if max_hits is None else min(_count(max_hits, "max_hits", minimum=0), _SIZE_MAX)
         if cap == 0 or rays.n == 0:
@@ -238,9 +242,14 @@ class Scene:
         packed = _lib.HitList()
         # the library packs the kept records ray-major (rs_trace_all_list_arrays); they are
         # split into columns here and the library's copy freed
-        _lib.check(lib.rs_trace_all_list_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, cap,
-                                                counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)), flags,
-                                                ctypes.byref(o), ctypes.byref(packed)), "all hits")
+        c = counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32))
+        if rays.shift is None:
+            st = lib.rs_trace_all_list_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, cap, c, flags,
+                                              ctypes.byref(o), ctypes.byref(packed))
+        else:
+            st = lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
+                                                      cap, c, flags, ctypes.byref(o), ctypes.byref(packed))
+        _lib.check(st, "all hits")
         try:
             if packed.size:
                 rec = np.frombuffer((ctypes.c_float * (4 * packed.size)).from_address(packed.hits),
@@ -295,8 +304,13 @@ class Scene:
     def _trace(self, rays: _Rays, query: int, options: dict[str, Any]) -> np.ndarray:
         o = _options(options)
         h = np.empty(rays.n, _lib.HIT_DTYPE)
-        _lib.check(lib.rs_trace_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, query, 0,
-                                       h.ctypes.data, None, 0, ctypes.byref(o)), "trace")
+        if rays.shift is None:
+            st = lib.rs_trace_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, query, 0, h.ctypes.data, None,
+                                     0, ctypes.byref(o))
+        else:
+            st = lib.rs_trace_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n, query, 0,
+                                             h.ctypes.data, None, 0, ctypes.byref(o))
+        _lib.check(st, "trace")
         return h
 
     def _trace_all(self, rays: _Rays, cap: int, hits: Optional[np.ndarray], counts: np.ndarray, flags: int,

@@ -81,13 +81,13 @@ class RayMeshIntersector:
         """Index of the first triangle each ray hits (t >= 0), or -1: (n,) int64."""
         o, d = self._rays(ray_origins, ray_directions)
         _, scene, shift, _, _ = self._state()
-        return scene._intersect_prims(o - shift, d, tnear=_TNEAR, **self._options)
+        return scene._intersect_prims(o, d, tnear=_TNEAR, _shift=shift, **self._options)
 
     def intersects_any(self, ray_origins: ArrayLike, ray_directions: ArrayLike) -> NDArray[np.bool_]:
         """Whether each ray hits the mesh (t >= 0): (n,) bool."""
         o, d = self._rays(ray_origins, ray_directions)
         _, scene, shift, _, _ = self._state()
-        return scene.occluded(o - shift, d, tnear=_TNEAR, **self._options)
+        return scene.occluded(o, d, tnear=_TNEAR, _shift=shift, **self._options)
 
     def intersects_id(self, ray_origins: ArrayLike, ray_directions: ArrayLike, multiple_hits: bool = True,
                       max_hits: int = 100, return_locations: bool = False):
@@ -98,7 +98,7 @@ class RayMeshIntersector:
         o, d = self._rays(ray_origins, ray_directions)
         _, scene, shift, tri, normals = self._state()
         if not multiple_hits:
-            h = scene.intersect(o - shift, d, tnear=_TNEAR, **self._options)
+            h = scene.intersect(o, d, tnear=_TNEAR, _shift=shift, **self._options)
             index_ray = np.nonzero(h.prim >= 0)[0].astype(np.int64)
             index_tri = h.prim[index_ray]
             t = h.t[index_ray]
@@ -106,7 +106,8 @@ class RayMeshIntersector:
             cap = int(max_hits) if max_hits is not None else None
             if cap is not None and cap < 1:
                 cap = 0
-            a = scene.intersect_all(o - shift, d, tnear=_TNEAR, max_hits=cap, exactly_once=True, **self._options)
+            a = scene.intersect_all(o, d, tnear=_TNEAR, max_hits=cap, exactly_once=True, _shift=shift,
+                                    **self._options)
             # trimesh's order: by depth (the k-th hit of each ray), then by ray
             # (a's hits are sorted by ray: a stable sort by depth keeps rays in order)
             first = np.r_[0, np.flatnonzero(np.diff(a.ray)) + 1] if len(a.ray) else np.zeros(0, np.int64)

@@ -148,3 +148,26 @@ def test_empty_and_bad():
     with pytest.raises(ValueError):
         r.intersects_any([[0, 0, 0]], [[0, 0, 1], [0, 1, 0]])
     assert r.intersects_any([[0, 0, -5.0]], [[0, 0, 0.0]]).tolist() == [False]  # zero direction
+
+
+def test_translation_in_the_library_is_the_copys():
+    # the adapter hands its translation to the library (rs_trace_arrays_shifted): the
+    # same records as tracing a translated copy of the origins, float64 then rounded
+    mesh = trimesh.creation.icosphere(subdivisions=3)
+    mesh.apply_translation([52898.85, -18352.1, 1000.3])
+    shift = mesh.vertices.min(axis=0)
+    scene = raysift.Scene(mesh.vertices - shift, mesh.faces)
+    o, d = rays(4000, 7, spread=2.0)
+    o = o + mesh.bounds.mean(axis=0) + 1.0 / 7.0
+    a, b = scene.intersect(o - shift, d), scene.intersect(o, d, _shift=shift)
+    assert (a.prim >= 0).sum() > 500
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
+    assert np.array_equal(scene.occluded(o - shift, d), scene.occluded(o, d, _shift=shift))
+    for x, y in zip(scene.intersect_all(o - shift, d), scene.intersect_all(o, d, _shift=shift)):
+        assert np.array_equal(x, y)
+    o32 = o.astype(np.float32)
+    a = scene.intersect((o32.astype(np.float64) - shift), d.astype(np.float32).astype(np.float64))
+    b = scene.intersect(o32, d.astype(np.float32), _shift=shift)
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
