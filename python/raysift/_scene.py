@@ -242,14 +242,10 @@ class Scene:
         packed = _lib.HitList()
         # the library packs the kept records ray-major (rs_trace_all_list_arrays); they are
         # split into columns here and the library's copy freed
-        c = counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32))
-        if rays.shift is None:
-            st = lib.rs_trace_all_list_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, cap, c, flags,
-                                              ctypes.byref(o), ctypes.byref(packed))
-        else:
-            st = lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
-                                                      cap, c, flags, ctypes.byref(o), ctypes.byref(packed))
-        _lib.check(st, "all hits")
+        # (a shift of None is NULL: rs_trace_all_list_arrays itself)
+        _lib.check(lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
+                                                        cap, counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
+                                                        flags, ctypes.byref(o), ctypes.byref(packed)), "all hits")
         try:
             if packed.size:
                 rec = np.frombuffer((ctypes.c_float * (4 * packed.size)).from_address(packed.hits),
@@ -304,13 +300,9 @@ class Scene:
     def _trace(self, rays: _Rays, query: int, options: dict[str, Any]) -> np.ndarray:
         o = _options(options)
         h = np.empty(rays.n, _lib.HIT_DTYPE)
-        if rays.shift is None:
-            st = lib.rs_trace_arrays(self._scene(), ctypes.byref(rays.arrays), rays.n, query, 0, h.ctypes.data, None,
-                                     0, ctypes.byref(o))
-        else:
-            st = lib.rs_trace_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n, query, 0,
-                                             h.ctypes.data, None, 0, ctypes.byref(o))
-        _lib.check(st, "trace")
+        # (a shift of None is NULL: rs_trace_arrays itself)
+        _lib.check(lib.rs_trace_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n, query, 0,
+                                               h.ctypes.data, None, 0, ctypes.byref(o)), "trace")
         return h
 
     def _trace_all(self, rays: _Rays, cap: int, hits: Optional[np.ndarray], counts: np.ndarray, flags: int,
