@@ -16,7 +16,7 @@
  * coherent packet calls do the same over their wide nodes): all W children of a node are
  * tested in one W-lane operation against bounds that hold for every ray of the packet, and
  * only a leaf child is tested ray by ray (one operation per group of W rays) before its
- * triangles. The bounds are conservative by monotonicity of rounding: for ray i the robust
+ * triangles, or an inner child narrower than the packet (frustum_narrow). The bounds are conservative by monotonicity of rounding: for ray i the robust
  * test computes the near distance fl(fl(l - o_i) * inv_i); fl(l - o_i) lies between
  * fl(l - o_max) and fl(l - o_min), fl(x * inv) is monotonic in x for an inverse of fixed
  * sign and in inv for x of fixed sign, so the smallest near distance of any ray is at
@@ -41,6 +41,11 @@ typedef struct frustum {
     int near_row[3], far_row[3];
     float o_near[3], o_far[3], inv_lo[3], inv_hi[3];
     float tnear;
+    /* the packet's width across its travel (frustum_narrow): along each axis the spread
+       of its origins and of its direction components; the two axes other than the one of
+       the largest direction component */
+    float spread_o[3], spread_d[3];
+    int across[2];
 } frustum;
 
 /* Sets up the frustum of the valid lanes of r[0..FP_GROUPS) (valid[g]: their bits); 0 when
@@ -94,6 +99,16 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         f->o_near[a] = n ? olo : ohi;
         f->o_far[a] = n ? ohi : olo;
     }
+    float dmin[3];
+    for (int a = 0; a < 3; a++) {
+        const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
+        f->spread_o[a] = f->o_near[a] - f->o_far[a] < 0.0f ? f->o_far[a] - f->o_near[a] : f->o_near[a] - f->o_far[a];
+        f->spread_d[a] = d0 < d1 ? d1 - d0 : d0 - d1;
+        dmin[a] = d0 < 0.0f ? (-d0 < -d1 ? -d0 : -d1) : (d0 < d1 ? d0 : d1);
+    }
+    const int major = dmin[0] >= dmin[1] && dmin[0] >= dmin[2] ? 0 : dmin[1] >= dmin[2] ? 1 : 2;
+    f->across[0] = major == 0 ? 1 : 0;
+    f->across[1] = major == 2 ? 1 : 2;
     return ok;
 }
 
@@ -113,6 +128,29 @@ static inline unsigned frustum_children(const frustum *f, const wnode *nd, float
     *tentry = tmin;
     const vmask used = vload(nd->plane[PLANE_LO_X]) <= vload(nd->plane[PLANE_HI_X]); /* empty slots: +inf..-inf */
     return vmovemask((tmin <= tmax) & used);
+}
+
+/* The children of nd narrower than the packet where it enters them (bits): along one of
+   the two axes across the packet's travel, the box's extent is less than the packet's
+   width there (its origins' spread plus its direction spread times the entry distance
+   tentry, at least tnear). The frustum test keeps such a child whenever it lies anywhere
+   in the packet, though only some rays may meet it: where the rays are sparse beside the
+   geometry (a low-resolution camera, a finely tessellated model) the packet then
+   descends into most of the tree it covers (the dragon's camera rays at 256 x 256: 769 box
+   tests a ray). Testing such a child's rays group by group, as a leaf's are, keeps only
+   the rays that meet it; a child wider than the packet is met by most of them, and the
+   group tests would cost without culling (docs/performance.md, session 18). Speed only:
+   both tests are conservative, the records are the same. */
+static inline unsigned frustum_narrow(const frustum *f, const wnode *nd, vfloat tentry)
+{
+    const vfloat t = vmax(tentry, vsplat(f->tnear));
+    unsigned narrow = 0;
+    for (int q = 0; q < 2; q++) {
+        const int a = f->across[q];
+        const vfloat extent = vload(nd->plane[PLANE_HI_X + a]) - vload(nd->plane[PLANE_LO_X + a]);
+        narrow |= vmovemask(extent < vsplat(f->spread_o[a]) + t * vsplat(f->spread_d[a]));
+    }
+    return narrow;
 }
 
 /* The largest tfar of the rays in bits of each group (-inf when none). */

@@ -4,7 +4,7 @@
  *   W = 8, 64 at W = 16; the caller lays them out as 4x4 pixel blocks, one after
  *   another) whose rays share direction signs meets all W children
  *   of a node in one W-lane operation against bounds that hold for every ray, and a leaf
- *   ray by ray;
+ *   (or a child narrower than the packet) ray by ray;
  * - the ray-by-ray path, for every other packet: W consecutive rays (2x2 pixels at W = 4,
  *   4x2 at W = 8, 4x4 at W = 16) with an active mask; every child box tested against the
  *   packet (one W-lane operation per child); the children some active ray hits visited
@@ -112,7 +112,8 @@ static void trace_packet(const rs_scene *s, const rs_wbvh *t, const rs_rays *ray
 typedef struct fpframe {
     uint32_t child, count;     /* inner node (count 0) or leaf triangles */
     float t;                   /* the packet's entry distance (at most every ray's) */
-    unsigned mask[FP_GROUPS];  /* leaf: the rays of each group that meet its box */
+    unsigned mask[FP_GROUPS];  /* the rays of each group that may meet its box (a leaf's and
+                                  a narrow child's, frustum_narrow: those that do) */
 } fpframe;
 
 static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, const unsigned *valid,
@@ -132,10 +133,18 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
     fpframe stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];
     int sp = 0;
     stack[sp++] = (fpframe){ 0, 0, -__builtin_inff(), { 0 } };
+    for (int g = 0; g < FP_GROUPS; g++) stack[0].mask[g] = valid[g];
     while (sp > 0) {
         const fpframe f = stack[--sp];
         /* the packet's entry past every live ray's segment: no ray meets it now */
         if (f.t > tfar * RS_FAR_UP) continue;
+        /* the frame's rays that are still live (any hit: unfinished) */
+        unsigned fm[FP_GROUPS], some_live = 0;
+        for (int g = 0; g < FP_GROUPS; g++) {
+            fm[g] = f.mask[g] & live[g];
+            some_live |= fm[g];
+        }
+        if (!some_live) continue;
         if (f.count > 0) {
             unsigned bits[FP_GROUPS];
             int n = 0, groups = 0, perm[3];
@@ -178,6 +187,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
         RS_COUNT(st, box_issued, RS_W);
         RS_COUNT(st, box_active, children_used(nd));
         const int first = sp;
+        const unsigned narrow = frustum_narrow(fr, nd, te);
         /* closest hit: each child inserted so that the nearest is on top; any hit: slot
            order, occlusion-first (bvh/occlusion.h), the highest slot pushed first so that
            the lowest is on top without moving entries */
@@ -185,21 +195,26 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
             const int c = any ? 31 - __builtin_clz(hit) : __builtin_ctz(hit);
             hit &= ~(1u << c);
             fpframe e = { nd->child[c], nd->count[c], VLANE(te, c), { 0 } };
-            if (e.count > 0) { /* a leaf: its rays one by one (one operation per group) */
+            if (e.count > 0 || (narrow >> c & 1)) {
+                /* a leaf, or an inner child narrower than the packet (frustum_narrow): the
+                   frame's rays group by group (one operation per group), the child with
+                   the rays that meet it */
                 const box_sides p = child_sides(nd, c, plane);
                 unsigned some = 0;
                 for (int g = 0; g < FP_GROUPS; g++) {
-                    if (!live[g]) continue;
+                    if (!fm[g]) continue;
                     const box_ray br = box_ray_of(&r[g], tf[g]);
                     vfloat tn, tx;
                     box_slabs(&br, p, mode, &tn, &tx);
                     RS_COUNT(st, box_ops, 1);
                     RS_COUNT(st, box_issued, RS_W);
-                    RS_COUNT(st, box_active, __builtin_popcount(live[g]));
-                    e.mask[g] = vle_bits(tn, tx, live[g]);
+                    RS_COUNT(st, box_active, __builtin_popcount(fm[g]));
+                    e.mask[g] = vle_bits(tn, tx, fm[g]);
                     some |= e.mask[g];
                 }
                 if (!some) continue;
+            } else {
+                for (int g = 0; g < FP_GROUPS; g++) e.mask[g] = fm[g]; /* the frame's rays */
             }
             prefetch_ref(s, t, (wref){ e.child, e.count });
             int k = sp++;
