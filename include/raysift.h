@@ -353,6 +353,18 @@ RS_API rs_status rs_trace_all_list_arrays_shifted(const rs_scene *scene, const r
 /* Frees what a list holds and sets it to {NULL, 0}; NULL, or an empty list: nothing. */
 RS_API void rs_hit_list_free(rs_hit_list *list);
 
+/* The records of a list as columns, the form numpy and data-frame users take them in:
+   for record k, ray[k] the index of its ray, t[k], u[k], v[k] its fields and prim[k] its
+   triangle (as int64: a listed record always has one). counts[0..n) and max_hits must be
+   those of the call that made the list (record k belongs to the ray whose records, packed
+   ray after ray, span k); a column pointer may be NULL (not written). One pass over the
+   records, over opt's threads (NULL: defaults; only its thread count is read). Returns
+   RS_OK, or RS_ERR_ARGUMENT (list NULL, counts NULL with n > 0, the sum over the rays
+   of min(counts[i], max_hits) not list->size), nothing written. Since 0.3. */
+RS_API rs_status rs_hit_list_columns(const rs_hit_list *list, const uint32_t *counts, size_t n, size_t max_hits,
+                                     int64_t *ray, float *t, float *u, float *v, int64_t *prim,
+                                     const rs_options *opt);
+
 /* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
    hold yet (the wide tree of the width, for the wide kernels), which the first such trace
    call would otherwise build; counted in rs_scene_info. Thread-safe. Returns RS_OK,

@@ -337,3 +337,51 @@ void rs_hit_list_free(rs_hit_list *list)
     free(list->hits);
     *list = (rs_hit_list){ NULL, 0 };
 }
+
+rs_status rs_hit_list_columns(const rs_hit_list *list, const uint32_t *counts, size_t n, size_t max_hits,
+                              int64_t *ray, float *t, float *u, float *v, int64_t *prim, const rs_options *opt)
+{
+    if (!list || (n > 0 && !counts) || (list->size > 0 && !list->hits)) return RS_ERR_ARGUMENT;
+    rs_options o;
+    rs_status st = rs_options_resolve(opt, &o);
+    if (st != RS_OK) return st;
+    /* where each block of rays' records begin: the check that counts describe the list,
+       and each thread's share (blocks of rays, so that the ray column needs no search) */
+    enum { BLOCK = 4096 };
+    const size_t nblocks = (n + BLOCK - 1) / BLOCK;
+    size_t *at = malloc((nblocks + 1) * sizeof *at);
+    if (!at) return RS_ERR_NO_MEMORY;
+    size_t total = 0;
+    for (size_t b = 0; b < nblocks; b++) {
+        at[b] = total;
+        const size_t e = (b + 1) * BLOCK < n ? (b + 1) * BLOCK : n;
+        for (size_t i = b * BLOCK; i < e; i++) total += counts[i] < max_hits ? counts[i] : max_hits;
+    }
+    at[nblocks] = total;
+    if (total != list->size) {
+        free(at);
+        return RS_ERR_ARGUMENT;
+    }
+    const rs_hit *h = list->hits;
+    const int parallel = o.threads > 1 && total > 65536;
+#pragma omp parallel for num_threads(parallel ? o.threads : 1) if (parallel) schedule(static)
+    for (long b = 0; b < (long)nblocks; b++) {
+        const size_t b0 = at[b], b1 = at[b + 1];
+        if (ray) {
+            size_t k = b0;
+            const size_t e = ((size_t)b + 1) * BLOCK < n ? ((size_t)b + 1) * BLOCK : n;
+            for (size_t i = (size_t)b * BLOCK; i < e; i++) {
+                const size_t c = counts[i] < max_hits ? counts[i] : max_hits;
+                for (size_t j = 0; j < c; j++) ray[k + j] = (int64_t)i;
+                k += c;
+            }
+        }
+        /* one loop per column: each a contiguous stream of writes */
+        if (t) for (size_t k = b0; k < b1; k++) t[k] = h[k].t;
+        if (u) for (size_t k = b0; k < b1; k++) u[k] = h[k].u;
+        if (v) for (size_t k = b0; k < b1; k++) v[k] = h[k].v;
+        if (prim) for (size_t k = b0; k < b1; k++) prim[k] = (int64_t)h[k].prim;
+    }
+    free(at);
+    return RS_OK;
+}

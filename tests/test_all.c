@@ -103,6 +103,44 @@ static void check_walks(const char *name, const rs_scene *s, const rs_rays *r, s
    hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary,
    stream and one-ray wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (with
    a one-ray walk, rays with more hits than the first walk's 16 slots take a second). */
+/* 1 when rs_hit_list_columns gives list l's records field by field, each with its ray
+   (from counts and max_hits), every column asked for at once and each alone (the others
+   NULL). */
+static int columns_match(const rs_hit_list *l, const uint32_t *counts, size_t n, size_t max_hits, unsigned threads)
+{
+    const size_t m = l->size ? l->size : 1;
+    int64_t *ray = malloc(m * sizeof *ray), *prim = malloc(m * sizeof *prim);
+    float *t = malloc(m * sizeof *t), *u = malloc(m * sizeof *u), *v = malloc(m * sizeof *v);
+    rs_options o;
+    rs_options_default(&o);
+    o.threads = threads;
+    int good = ray && prim && t && u && v;
+    for (int only = -1; good && only < 5; only++) {
+        memset(ray, 0xab, m * sizeof *ray); memset(prim, 0xab, m * sizeof *prim);
+        memset(t, 0xab, m * sizeof *t); memset(u, 0xab, m * sizeof *u); memset(v, 0xab, m * sizeof *v);
+        good &= rs_hit_list_columns(l, counts, n, max_hits, only < 0 || only == 0 ? ray : NULL,
+                                    only < 0 || only == 1 ? t : NULL, only < 0 || only == 2 ? u : NULL,
+                                    only < 0 || only == 3 ? v : NULL, only < 0 || only == 4 ? prim : NULL, &o) == RS_OK;
+        size_t k = 0;
+        for (size_t i = 0; good && i < n; i++) {
+            const size_t keep = counts[i] < max_hits ? counts[i] : max_hits;
+            for (size_t j = 0; good && j < keep; j++, k++) {
+                const rs_hit *h = &l->hits[k];
+                if (only < 0 || only == 0) good &= ray[k] == (int64_t)i;
+                if (only < 0 || only == 1) good &= memcmp(&t[k], &h->t, sizeof(float)) == 0;
+                if (only < 0 || only == 2) good &= memcmp(&u[k], &h->u, sizeof(float)) == 0;
+                if (only < 0 || only == 3) good &= memcmp(&v[k], &h->v, sizeof(float)) == 0;
+                if (only < 0 || only == 4) good &= prim[k] == (int64_t)h->prim;
+            }
+        }
+        good &= k == l->size;
+        /* a column not asked for is left as it was */
+        if (only == 1 && l->size) good &= ((const unsigned char *)ray)[0] == 0xab && ((const unsigned char *)prim)[0] == 0xab;
+    }
+    free(ray); free(prim); free(t); free(u); free(v);
+    return good;
+}
+
 static void check_list(const char *name, const rs_scene *s, const rs_rays *r, size_t n)
 {
     uint32_t *want_c = malloc(n * sizeof *want_c), *got_c = malloc(n * sizeof *got_c);
@@ -152,6 +190,7 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
                             at += keep;
                         }
                         wrong |= at != l.size || (l.size == 0) != (l.hits == NULL);
+                        if (!wrong && form == 0) wrong |= !columns_match(&l, got_c, n, mhs[k], threads);
                         bad += wrong;
                         runs++;
                         rs_hit_list_free(&l);
@@ -162,7 +201,7 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
             }
         }
     }
-    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed (plain, exactly once, MT; binary, stream and one-ray wide walks; "
+    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed, and rs_hit_list_columns its records (plain, exactly once, MT; binary, stream and one-ray wide walks; "
        "1, 2 threads; max_hits 1, 5, 16, 17, all: %d of %d differ; up to %zu hits a ray, %d rays over 16)",
        name, uniform ? " and float64 AoS" : "", bad, runs, max_count, second);
     free(want_c); free(got_c); free(aos);
@@ -547,6 +586,18 @@ int main(void)
            "rs_trace_all_list: no rays, an empty list");
         rs_hit_list_free(NULL);
         rs_hit_list_free(&l);
+        /* the columns of a list refused when counts do not describe it; nothing written */
+        rs_hit one_hit = { 1.0f, 0.25f, 0.5f, 0 };
+        const rs_hit_list one_rec = { &one_hit, 1 };
+        uint32_t two = 2, zero = 0;
+        int64_t rr = -7;
+        ok(rs_hit_list_columns(&one_rec, &two, 1, SIZE_MAX, &rr, NULL, NULL, NULL, NULL, NULL) == RS_ERR_ARGUMENT &&
+               rs_hit_list_columns(&one_rec, &zero, 1, SIZE_MAX, &rr, NULL, NULL, NULL, NULL, NULL) == RS_ERR_ARGUMENT &&
+               rs_hit_list_columns(&one_rec, NULL, 1, SIZE_MAX, &rr, NULL, NULL, NULL, NULL, NULL) == RS_ERR_ARGUMENT &&
+               rs_hit_list_columns(NULL, &two, 1, SIZE_MAX, &rr, NULL, NULL, NULL, NULL, NULL) == RS_ERR_ARGUMENT && rr == -7,
+           "rs_hit_list_columns: counts that are not the list's (2 or 0 for 1 record, NULL), a NULL list refused, nothing written");
+        ok(rs_hit_list_columns(&one_rec, &two, 1, 1, &rr, NULL, NULL, NULL, NULL, NULL) == RS_OK && rr == 0,
+           "rs_hit_list_columns: max_hits 1 keeps 1 of a ray's 2 counted hits, the ray's index");
     }
     ok(rs_points_inside(s, NULL, 1, (uint8_t *)&c, NULL) == RS_ERR_ARGUMENT, "rs_points_inside: NULL points refused");
     float nanp[3] = { NAN, 0, 0 };

@@ -246,19 +246,17 @@ class Scene:
         _lib.check(lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
                                                         cap, counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
                                                         flags, ctypes.byref(o), ctypes.byref(packed)), "all hits")
+        # the columns, each ray's index with its records, in one pass of the library's
+        # threads (rs_hit_list_columns), then its copy freed
         try:
-            if packed.size:
-                rec = np.frombuffer((ctypes.c_float * (4 * packed.size)).from_address(packed.hits),
-                                    np.float32).reshape(packed.size, 4)
-                t, u, v = rec[:, 0].copy(), rec[:, 1].copy(), rec[:, 2].copy()
-                prim = rec[:, 3].view(np.uint32).astype(np.int64)
-            else:
-                t, u, v = (np.zeros(0, np.float32) for _ in range(3))
-                prim = np.zeros(0, np.int64)
+            m = packed.size
+            ray, prim = np.empty(m, np.int64), np.empty(m, np.int64)
+            t, u, v = np.empty(m, np.float32), np.empty(m, np.float32), np.empty(m, np.float32)
+            _lib.check(lib.rs_hit_list_columns(ctypes.byref(packed), counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
+                                               rays.n, cap, ray.ctypes.data, t.ctypes.data, u.ctypes.data,
+                                               v.ctypes.data, prim.ctypes.data, ctypes.byref(o)), "all hits")
         finally:
             lib.rs_hit_list_free(ctypes.byref(packed))
-        kept = np.minimum(counts, cap) if max_hits is not None else counts
-        ray = np.repeat(np.arange(rays.n, dtype=np.int64), kept.astype(np.int64))
         return AllHits(ray, t, prim, u, v)
 
     def count_crossings(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
