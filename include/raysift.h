@@ -327,7 +327,8 @@ typedef struct rs_hit_list {
    max_hits) over j < i. The same records as rs_trace_all with max_hits slots per ray, bit
    for bit; the same flags and options. Workspace, per thread: with the wide kernel (the
    default) the stream's, as rs_trace_closest's, and a log of the stream's hits (20 bytes
-   a hit) sorted into a copy (16 bytes a hit); with the others 16 slots per ray of a
+   a hit) sorted into the list (through a copy of 16 bytes a hit when max_hits cuts a
+   ray's hits); with the others 16 slots per ray of a
    1,024-ray chunk (a ray with more hits is walked once more, alone, with room for all);
    and the kept records, held per thread until they are gathered into out->hits (the
    records twice at the peak). Thread-safe. On any error out is {NULL, 0} and nothing is

@@ -184,20 +184,47 @@ static int hit_order(const void *a, const void *b)
 
 /* The log's hits ordered by ray (a counting sort: start[j] is where ray j's begin, the
    rays' counts[j] their numbers), each ray's nearest max_hits by t, ties by prim (the
-   order of rs_trace_all's sink) appended to out; 0, or -1 when out cannot grow. */
+   order of rs_trace_all's sink) appended to out; 0, or -1 when out cannot grow. When
+   every hit is kept the counting sort writes into out itself; else through sorted (room
+   for the log's hits; NULL when max_hits is SIZE_MAX, which cuts no ray). */
 static int log_pack(const hit_log *g, size_t n, size_t max_hits, uint32_t *counts, size_t *start, rs_hit *sorted,
                     rs_hit_buf *out)
 {
     for (size_t j = 0; j < n; j++) counts[j] = 0;
     for (size_t k = 0; k < g->size; k++) counts[g->e[k].ray]++;
     size_t at = 0, keep = 0;
+    int cut = 0; /* some ray keeps fewer than its hits */
     for (size_t j = 0; j < n; j++) {
         start[j] = at;
         at += counts[j];
         keep += counts[j] < max_hits ? counts[j] : max_hits;
+        cut |= counts[j] > max_hits;
+    }
+    if (!rs_hit_buf_reserve(out, keep)) return -1;
+    if (!cut) {
+        /* every hit is kept: sorted by ray straight into out, then each ray's few in
+           place (the order the sink gives: by t, ties by prim, a total order on a ray's
+           hits, so any sort gives the same records) */
+        rs_hit *base = out->h + out->size;
+        for (size_t k = 0; k < g->size; k++) base[start[g->e[k].ray]++] = g->e[k].h;
+        for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
+            rs_hit *h = base + b;
+            const size_t c = counts[j];
+            if (c > 32) {
+                qsort(h, c, sizeof *h, hit_order);
+                continue;
+            }
+            for (size_t x = 1; x < c; x++) {
+                const rs_hit y = h[x];
+                size_t q = x;
+                for (; q > 0 && hit_before(y.t, y.prim, &h[q - 1]); q--) h[q] = h[q - 1];
+                h[q] = y;
+            }
+        }
+        out->size += keep;
+        return 0;
     }
     for (size_t k = 0; k < g->size; k++) sorted[start[g->e[k].ray]++] = g->e[k].h;
-    if (!rs_hit_buf_reserve(out, keep)) return -1;
     for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
         rs_hit *h = sorted + b;
         const size_t c = counts[j], k = c < max_hits ? c : max_hits;
@@ -237,7 +264,9 @@ int ALL_LIST_SYM(RS_W)(const rs_scene *s, const rs_wbvh *tree, const rs_rays *ra
         g.size = 0;
         rc = all_stream(&w, s, tree, rays, b, n, robust, mt, once, &o);
         if (rc == 0 && g.failed) rc = -1;
-        if (rc == 0 && g.size > 0) {
+        /* the copy the counting sort goes through when a ray keeps fewer than its hits
+           (max_hits SIZE_MAX: never) */
+        if (rc == 0 && g.size > 0 && max_hits < SIZE_MAX) {
             rs_hit *t = realloc(sorted, g.size * sizeof *t);
             if (!t) rc = -1;
             else sorted = t;
