@@ -16,8 +16,9 @@
  * coherent packet calls do the same over their wide nodes): all W children of a node are
  * tested in one W-lane operation against bounds that hold for every ray of the packet, and
  * only a leaf child is tested ray by ray (one operation per group of W rays) before its
- * triangles, or an inner child narrower than the packet (frustum_narrow). The bounds are conservative by monotonicity of rounding: for ray i the robust
- * test computes the near distance fl(fl(l - o_i) * inv_i); fl(l - o_i) lies between
+ * triangles, or an inner child narrower than the packet (frustum_narrow). The bounds are
+ * conservative by monotonicity of rounding: for ray i the robust test computes the near
+ * distance fl(fl(l - o_i) * inv_i); fl(l - o_i) lies between
  * fl(l - o_max) and fl(l - o_min), fl(x * inv) is monotonic in x for an inverse of fixed
  * sign and in inv for x of fixed sign, so the smallest near distance of any ray is at
  * least min(fl(x_e * inv_min), fl(x_e * inv_max)) with x_e the rounded difference to the
@@ -99,12 +100,12 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         f->o_near[a] = n ? olo : ohi;
         f->o_far[a] = n ? ohi : olo;
     }
-    float dmin[3];
+    float dmin[3]; /* per axis, the smallest direction component's magnitude */
     for (int a = 0; a < 3; a++) {
         const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
-        f->spread_o[a] = f->o_near[a] - f->o_far[a] < 0.0f ? f->o_far[a] - f->o_near[a] : f->o_near[a] - f->o_far[a];
-        f->spread_d[a] = d0 < d1 ? d1 - d0 : d0 - d1;
-        dmin[a] = d0 < 0.0f ? (-d0 < -d1 ? -d0 : -d1) : (d0 < d1 ? d0 : d1);
+        f->spread_o[a] = __builtin_fabsf(f->o_near[a] - f->o_far[a]);
+        f->spread_d[a] = __builtin_fabsf(d0 - d1);
+        dmin[a] = __builtin_fminf(__builtin_fabsf(d0), __builtin_fabsf(d1));
     }
     const int major = dmin[0] >= dmin[1] && dmin[0] >= dmin[2] ? 0 : dmin[1] >= dmin[2] ? 1 : 2;
     f->across[0] = major == 0 ? 1 : 0;
