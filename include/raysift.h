@@ -121,7 +121,9 @@ typedef struct rs_scene_info {
                                    enough that the nodes a stream fetches from memory serve many
                                    rays in a scene larger than the caches, so it grows with the
                                    scene: the workspace of one stream is at most an eighth of the
-                                   triangles' and binary tree's bytes, between
+                                   triangles' and binary tree's bytes (half of them when they
+                                   exceed the last-level cache, as Linux describes cpu0's),
+                                   between
                                    RS_STREAM_SIZE_DEFAULT and RS_STREAM_SIZE_MAX_DEFAULT rays
                                    (docs/performance.md, "Stream size") */
 } rs_scene_info;

@@ -5,6 +5,7 @@
 #include "scene.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -41,10 +42,53 @@ static int zero_area(const float *a, const float *b, const float *c)
     return nx == 0.0 && ny == 0.0 && nz == 0.0;
 }
 
-/* The scene's stream size (rs_scene_info.stream_size) for a scene of this many bytes. */
+/* Bytes of the last-level cache of the core running the call, from Linux's description
+   of cpu0's caches (the largest level that holds data); 0 where it cannot be read. (glibc's
+   sysconf(_SC_LEVEL3_CACHE_SIZE) can report the whole socket's: 384 MB for this VM's 32 MB
+   core complex.) */
+static size_t last_level_cache_bytes(void)
+{
+    size_t best = 0;
+    int best_level = 0;
+    for (int i = 0; i < 16; i++) {
+        char path[96], buf[32];
+        int level = 0;
+        snprintf(path, sizeof path, "/sys/devices/system/cpu/cpu0/cache/index%d/level", i);
+        FILE *f = fopen(path, "r");
+        if (!f) break;
+        const int got = fscanf(f, "%d", &level) == 1;
+        fclose(f);
+        snprintf(path, sizeof path, "/sys/devices/system/cpu/cpu0/cache/index%d/type", i);
+        if (!got || !(f = fopen(path, "r"))) continue;
+        const int data = fgets(buf, sizeof buf, f) && strncmp(buf, "Instruction", 11) != 0;
+        fclose(f);
+        snprintf(path, sizeof path, "/sys/devices/system/cpu/cpu0/cache/index%d/size", i);
+        unsigned long v = 0;
+        char unit = 0;
+        if (!data || !(f = fopen(path, "r"))) continue;
+        const int n = fscanf(f, "%lu%c", &v, &unit);
+        fclose(f);
+        if (n < 1) continue;
+        const size_t bytes = (size_t)v * (n == 2 && unit == 'K' ? 1024u : n == 2 && unit == 'M' ? 1048576u : 1u);
+        if (level > best_level) { best_level = level; best = bytes; }
+    }
+    return best;
+}
+
+/* The scene's stream size (rs_scene_info.stream_size) for a scene of this many bytes: a
+   stream's workspace at most an eighth of them, or half of them when they exceed the
+   last-level cache. A scene the cache holds is read from it whatever the stream, and a
+   short stream's workspace stays in the core's own cache (the conference's bounce rays at
+   2 threads: 40,636-ray streams 0.88x against 20,318); a larger scene is fetched from
+   memory node by node, and a longer stream shares each fetch among more rays (the dragon's
+   bounce rays, 63,075 -> 252,300 rays: 1.19x closest, 1.33x any at 1 thread, 1.07x both at
+   2; the 1M-triangle forest's random rays, 70,718 -> 282,872: 1.35x at 2 threads:
+   docs/performance.md, session 18). Where the cache size cannot be read, an eighth. */
 static size_t rs_stream_size_for(size_t scene_bytes)
 {
-    size_t n = scene_bytes / (8 * (size_t)RS_WS_BYTES_PER_RAY);
+    const size_t llc = last_level_cache_bytes();
+    const size_t share = llc > 0 && scene_bytes > llc ? 2 : 8;
+    size_t n = scene_bytes / (share * (size_t)RS_WS_BYTES_PER_RAY);
     return n < RS_STREAM_SIZE_DEFAULT ? RS_STREAM_SIZE_DEFAULT : n > RS_STREAM_SIZE_MAX_DEFAULT ? RS_STREAM_SIZE_MAX_DEFAULT : n;
 }
 
