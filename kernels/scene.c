@@ -42,8 +42,8 @@ static int zero_area(const float *a, const float *b, const float *c)
     return nx == 0.0 && ny == 0.0 && nz == 0.0;
 }
 
-/* Bytes of the last-level cache of the core running the call, from Linux's description
-   of cpu0's caches (the largest level that holds data); 0 where it cannot be read. (glibc's
+/* Bytes of the last-level cache as Linux describes cpu0's caches (the largest level that
+   holds data), taken as every core's; 0 where it cannot be read. (glibc's
    sysconf(_SC_LEVEL3_CACHE_SIZE) can report the whole socket's: 384 MB for this VM's 32 MB
    core complex.) */
 static size_t last_level_cache_bytes(void)
