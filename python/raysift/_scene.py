@@ -240,14 +240,13 @@ class Scene:
         counts = np.zeros(rays.n, np.uint32)
         o = _options(options)
         packed = _lib.HitList()
-        # the library packs the kept records ray-major (rs_trace_all_list_arrays); they are
-        # split into columns here and the library's copy freed
-        # (a shift of None is NULL: rs_trace_all_list_arrays itself)
+        # the library packs the kept records ray-major (a shift of None is NULL:
+        # rs_trace_all_list_arrays itself)
         _lib.check(lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
                                                         cap, counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
                                                         flags, ctypes.byref(o), ctypes.byref(packed)), "all hits")
-        # the columns, each ray's index with its records, in one pass of the library's
-        # threads (rs_hit_list_columns), then its copy freed
+        # then splits them into columns, each record with its ray's index, in one pass of
+        # its threads (rs_hit_list_columns), and its copy is freed
         try:
             m = packed.size
             ray, prim = np.empty(m, np.int64), np.empty(m, np.int64)
