@@ -58,11 +58,18 @@ static inline void rs_tri_load(const rs_scene *s, uint32_t first, uint32_t count
 }
 
 /* Asks for the cache lines a visit of the leaf (first, count) reads: its triangles'
-   coordinates, and their ids (read for every hit). */
+   coordinates, and their ids (read for every hit). A W-wide load of the last row
+   (leaf_block_load, the pairs' rows) reads up to RS_TRI_PAD floats past each multiple of
+   RS_TRI_PAD triangles, beyond the block's 9c floats when c is not a multiple of 16, and
+   the block starts anywhere in a line: the lines asked for run from the block's first
+   line to the end of those loads. Asking for the block's 36c bytes from its start left
+   up to two lines of a small leaf to wait for (the dragon's camera rays: 1.37x at one
+   thread, docs/performance.md, session 19). */
 static inline void rs_leaf_prefetch(const rs_scene *s, uint32_t first, uint32_t count)
 {
-    const char *p = (const char *)(s->tri + 9 * (size_t)first);
-    for (size_t o = 0; o < 36 * (size_t)count; o += 64) __builtin_prefetch(p + o);
+    const size_t floats = 8 * (size_t)count + ((size_t)count + RS_TRI_PAD - 1) / RS_TRI_PAD * RS_TRI_PAD;
+    const uintptr_t b = (uintptr_t)(s->tri + 9 * (size_t)first), e = b + 4 * floats;
+    for (uintptr_t a = b & ~(uintptr_t)63; a < e; a += 64) __builtin_prefetch((const void *)a);
     __builtin_prefetch(s->tri_prim + first);
 }
 
