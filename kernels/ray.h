@@ -82,18 +82,20 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
     r->oix = ox * r->ix; r->oiy = oy * r->iy; r->oiz = oz * r->iz;
 
     /* kz: the dominant axis; kx, ky the next two in cyclic order, swapped when d[kz] < 0
-       so that the winding (and the sign of det) is preserved. */
-    vint kz = vseli((ax >= ay) & (ax >= az), vspliti(0), vseli(ay >= az, vspliti(1), vspliti(2)));
-    vint kx = vseli(kz == 2, vspliti(0), kz + 1);
-    vint ky = vseli(kx == 2, vspliti(0), kx + 1);
-    vfloat dkz = vperm3(kz, dx, dy, dz);
-    vmask neg = dkz < 0.0f;
-    vint t = kx;
-    kx = vseli(neg, ky, kx);
-    ky = vseli(neg, t, ky);
-    r->kx = kx; r->ky = ky; r->kz = kz;
-    r->sx = vperm3(kx, dx, dy, dz) / dkz;
-    r->sy = vperm3(ky, dx, dy, dz) / dkz;
+       so that the winding (and the sign of det) is preserved. Each of the three orders
+       (kz = 0, 1, 2) is selected by two masks, for the axes and their components alike, so
+       that no selection waits for another's result. */
+    const vmask z0 = (ax >= ay) & (ax >= az), z1 = ~z0 & (ay >= az); /* kz = 0, kz = 1; else 2 */
+    const vfloat dkz = vsel(z0, dx, vsel(z1, dy, dz));
+    const vfloat d1 = vsel(z0, dy, vsel(z1, dz, dx)), d2 = vsel(z0, dz, vsel(z1, dx, dy)); /* kz + 1, kz + 2 */
+    const vint k1 = vseli(z0, vspliti(1), vseli(z1, vspliti(2), vspliti(0)));
+    const vint k2 = vseli(z0, vspliti(2), vseli(z1, vspliti(0), vspliti(1)));
+    const vmask neg = dkz < 0.0f;
+    r->kx = vseli(neg, k2, k1);
+    r->ky = vseli(neg, k1, k2);
+    r->kz = vseli(z0, vspliti(0), vseli(z1, vspliti(1), vspliti(2)));
+    r->sx = vsel(neg, d2, d1) / dkz;
+    r->sy = vsel(neg, d1, d2) / dkz;
     r->sz = 1.0f / dkz;
     return ok;
 }
