@@ -62,11 +62,13 @@ static inline vmask ray_setup(vray *r, vfloat ox, vfloat oy, vfloat oz, vfloat d
                               vfloat dz, vfloat tnear, vfloat tfar)
 {
     vmask ok = ray_valid(ox, oy, oz, dx, dy, dz, tnear, tfar);
-    const vfloat zero = vsplat(0.0f), one = vsplat(1.0f);
-    ox = vsel(ok, ox, zero); oy = vsel(ok, oy, zero); oz = vsel(ok, oz, zero);
-    dx = vsel(ok, dx, one); dy = vsel(ok, dy, one); dz = vsel(ok, dz, one);
-    tnear = vsel(ok, tnear, vsplat(__builtin_inff()));
-    tfar = vsel(ok, tfar, vsplat(-__builtin_inff()));
+    if (!vall(ok)) { /* invalid lanes become inert (every lane valid: the blends are identities) */
+        const vfloat zero = vsplat(0.0f), one = vsplat(1.0f);
+        ox = vsel(ok, ox, zero); oy = vsel(ok, oy, zero); oz = vsel(ok, oz, zero);
+        dx = vsel(ok, dx, one); dy = vsel(ok, dy, one); dz = vsel(ok, dz, one);
+        tnear = vsel(ok, tnear, vsplat(__builtin_inff()));
+        tfar = vsel(ok, tfar, vsplat(-__builtin_inff()));
+    }
 
     vfloat ax = vabs(dx), ay = vabs(dy), az = vabs(dz);
     vfloat inv_s;
