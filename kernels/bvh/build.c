@@ -266,10 +266,18 @@ static void build_node(build_ctx *c, uint32_t slot, uint32_t desc, size_t b, siz
     const box *lnb = have_sides ? &s.nb[0] : NULL, *lcb = have_sides ? &side_cb[0] : NULL;
     const box *rnb = have_sides ? &s.nb[1] : NULL, *rcb = have_sides ? &side_cb[1] : NULL;
     if (n >= TASK_MIN_PRIMS && c->p.threads > 1) {
-#pragma omp task default(shared) firstprivate(desc, left_desc, b, mid, depth, lnb, lcb)
-        build_node(c, desc, left_desc, b, mid, depth + 1, lnb, lcb);
+        /* the left side as a task that owns copies of its boxes, and no wait for it: the
+           children write only their own slots and nothing here reads them, and the build's
+           parallel region ends in a barrier that waits for every task. (A taskwait here
+           let this thread run only its own child tasks, not their descendants: with
+           libgomp, the thread that took the root's left side then built that whole side
+           alone while the other waited; the conference's build 1.2x faster with 2
+           threads than 1, docs/performance.md, session 19.) */
+        const int known = have_sides;
+        const box lnb_v = known ? s.nb[0] : nb, lcb_v = known ? side_cb[0] : cb;
+#pragma omp task default(none) firstprivate(c, desc, left_desc, b, mid, depth, known, lnb_v, lcb_v)
+        build_node(c, desc, left_desc, b, mid, depth + 1, known ? &lnb_v : NULL, known ? &lcb_v : NULL);
         build_node(c, desc + 1, right_desc, mid, e, depth + 1, rnb, rcb);
-#pragma omp taskwait
     } else {
         build_node(c, desc, left_desc, b, mid, depth + 1, lnb, lcb);
         build_node(c, desc + 1, right_desc, mid, e, depth + 1, rnb, rcb);
