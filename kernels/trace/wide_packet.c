@@ -146,10 +146,9 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
         }
         if (!some_live) continue;
         if (f.count > 0) {
-            unsigned bits[FP_GROUPS];
+            const unsigned *bits = fm; /* the leaf's live rays */
             int n = 0, groups = 0, perm[3];
             for (int g = 0; g < FP_GROUPS; g++) {
-                bits[g] = f.mask[g] & live[g];
                 n += __builtin_popcount(bits[g]);
                 groups += bits[g] != 0;
             }
