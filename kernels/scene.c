@@ -45,8 +45,12 @@ static int zero_area(const float *a, const float *b, const float *c)
 /* Bytes of the last-level cache as Linux describes cpu0's caches (the largest level that
    holds data), taken as every core's; 0 where it cannot be read. (glibc's
    sysconf(_SC_LEVEL3_CACHE_SIZE) can report the whole socket's: 384 MB for this VM's 32 MB
-   core complex.) */
-static size_t last_level_cache_bytes(void)
+   core complex.) Read once per process (llc_value), not at every rs_scene_create: a
+   dozen sysfs files opened for each small mesh a caller builds. */
+static size_t llc_value;
+static pthread_once_t llc_once = PTHREAD_ONCE_INIT;
+
+static void read_last_level_cache(void)
 {
     size_t best = 0;
     int best_level = 0;
@@ -72,7 +76,13 @@ static size_t last_level_cache_bytes(void)
         const size_t bytes = (size_t)v * (n == 2 && unit == 'K' ? 1024u : n == 2 && unit == 'M' ? 1048576u : 1u);
         if (level > best_level) { best_level = level; best = bytes; }
     }
-    return best;
+    llc_value = best;
+}
+
+static size_t last_level_cache_bytes(void)
+{
+    pthread_once(&llc_once, read_last_level_cache);
+    return llc_value;
 }
 
 /* The scene's stream size (rs_scene_info.stream_size) for a scene of this many bytes: a
