@@ -201,36 +201,24 @@ static int log_pack(const hit_log *g, size_t n, size_t max_hits, uint32_t *count
         cut |= counts[j] > max_hits;
     }
     if (!rs_hit_buf_reserve(out, keep)) return -1;
-    if (!cut) {
-        /* every hit is kept: sorted by ray straight into out, then each ray's few in
-           place (the order the sink gives: by t, ties by prim, a total order on a ray's
-           hits, so any sort gives the same records) */
-        rs_hit *base = out->h + out->size;
-        for (size_t k = 0; k < g->size; k++) base[start[g->e[k].ray]++] = g->e[k].h;
-        for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
-            rs_hit *h = base + b;
-            const size_t c = counts[j];
-            if (c > 32) {
-                qsort(h, c, sizeof *h, hit_order);
-                continue;
-            }
+    /* by ray: straight into out when every hit is kept (ray j's hits then lie where its
+       records go), else into sorted, each ray's nearest taken from there */
+    rs_hit *const dst = cut ? sorted : out->h + out->size;
+    for (size_t k = 0; k < g->size; k++) dst[start[g->e[k].ray]++] = g->e[k].h;
+    for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
+        rs_hit *h = dst + b;
+        const size_t c = counts[j], k = c < max_hits ? c : max_hits;
+        if (c > 32) { /* many hits: sorted whole (the sink's insertion would be quadratic) */
+            qsort(h, c, sizeof *h, hit_order);
+            if (cut) memcpy(out->h + out->size, h, k * sizeof *h);
+        } else if (!cut) { /* few, all kept: in place (the sink's order, by t, ties by prim:
+                              a total order on a ray's hits, so any sort gives the same) */
             for (size_t x = 1; x < c; x++) {
                 const rs_hit y = h[x];
                 size_t q = x;
                 for (; q > 0 && hit_before(y.t, y.prim, &h[q - 1]); q--) h[q] = h[q - 1];
                 h[q] = y;
             }
-        }
-        out->size += keep;
-        return 0;
-    }
-    for (size_t k = 0; k < g->size; k++) sorted[start[g->e[k].ray]++] = g->e[k].h;
-    for (size_t j = 0, b = 0; j < n; b += counts[j], j++) {
-        rs_hit *h = sorted + b;
-        const size_t c = counts[j], k = c < max_hits ? c : max_hits;
-        if (c > 32) { /* many hits: sorted whole (the sink's insertion would be quadratic) */
-            qsort(h, c, sizeof *h, hit_order);
-            memcpy(out->h + out->size, h, k * sizeof *h);
         } else { /* few (most rays): the sink rs_trace_all keeps them with, writing in place */
             all_sink ks = { out->h + out->size, k, 0 };
             for (size_t x = 0; x < c; x++) sink_add(&ks, h[x].t, h[x].u, h[x].v, h[x].prim);
