@@ -99,10 +99,6 @@ static void check_walks(const char *name, const rs_scene *s, const rs_rays *r, s
     free(want); free(got); free(wc); free(gc);
 }
 
-/* rs_trace_all_list (and its arrays form, float64 AoS) = rs_trace_all with room for every
-   hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary,
-   stream and one-ray wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (with
-   a one-ray walk, rays with more hits than the first walk's 16 slots take a second). */
 /* 1 when rs_hit_list_columns gives list l's records field by field, each with its ray
    (from counts and max_hits), every column asked for at once and each alone (the others
    NULL). */
@@ -141,6 +137,10 @@ static int columns_match(const rs_hit_list *l, const uint32_t *counts, size_t n,
     return good;
 }
 
+/* rs_trace_all_list (and its arrays form, float64 AoS) = rs_trace_all with room for every
+   hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary,
+   stream and one-ray wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (with
+   a one-ray walk, rays with more hits than the first walk's 16 slots take a second). */
 static void check_list(const char *name, const rs_scene *s, const rs_rays *r, size_t n)
 {
     uint32_t *want_c = malloc(n * sizeof *want_c), *got_c = malloc(n * sizeof *got_c);
