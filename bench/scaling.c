@@ -4,7 +4,8 @@
  * scene box, directions uniform: `raysift rays --kind random`), 2 threads: raysift's wide
  * kernel at the default width with the scene's own stream size (rs_scene_info.stream_size)
  * and with fixed sizes 16,384 .. 1,048,576 (the curve triangles x stream size), against
- * Embree's best incoherent call (1, 16, 1M), each the median of RUNS after a warm-up; and
+ * Embree's best incoherent call (1, 16, 1M), each the median of RUNS after a warm-up, all
+ * eight timed in the same rounds (time_interleaved); and
  * the time until each library can trace the scene (raysift: create + the wide tree, as the
  * first call would build it; Embree: its HIGH build).
  *
@@ -101,23 +102,33 @@ int main(int argc, char **argv)
         rs_scene_info in;
         rs_scene_get_info(s, &in);
         const double per = 1e9 / (double)(rb.count ? rb.count : 1);
-        job j = { s, NULL, EMBREE_1, &rr, rb.count, 0, h, 2 };
-        timing tr = time_runs(run, &j, runs);
+        /* the default, the four fixed stream sizes and Embree's three calls, timed in the
+           same rounds (time_interleaved) */
         const size_t streams[4] = { 16384, 65536, 262144, 1048576 };
+        const embree_call calls[3] = { EMBREE_1, EMBREE_16, EMBREE_1M };
+        job jobs[8] = { { s, NULL, EMBREE_1, &rr, rb.count, 0, h, 2 } };
+        for (int k = 0; k < 4; k++) jobs[1 + k] = (job){ s, NULL, EMBREE_1, &rr, rb.count, streams[k], h, 2 };
+        for (int c = 0; c < 3; c++) jobs[5 + c] = (job){ NULL, e, calls[c], &rr, rb.count, 0, h, 2 };
+        void (*fns[8])(void *);
+        void *ctxs[8];
+        timing tm[8];
+        for (int k = 0; k < 8; k++) {
+            fns[k] = run;
+            ctxs[k] = &jobs[k];
+        }
+        if (time_interleaved(fns, ctxs, 8, runs, tm) != 0) {
+            fprintf(stderr, "rsbench-scaling: out of memory\n");
+            return 1;
+        }
+        timing tr = tm[0];
         for (int k = 0; k < 4; k++) {
-            job js = { s, NULL, EMBREE_1, &rr, rb.count, streams[k], h, 2 };
-            timing ts = time_runs(run, &js, runs);
-            fprintf(sc, "%zu,%zu,%.2f\n", sd.triangle_count, streams[k], ts.median * per);
+            fprintf(sc, "%zu,%zu,%.2f\n", sd.triangle_count, streams[k], tm[1 + k].median * per);
             fflush(sc);
         }
         double best = 1e30;
         embree_call bc = EMBREE_1;
-        const embree_call calls[3] = { EMBREE_1, EMBREE_16, EMBREE_1M };
-        for (int c = 0; c < 3; c++) {
-            job je = { NULL, e, calls[c], &rr, rb.count, 0, h, 2 };
-            timing te = time_runs(run, &je, runs);
-            if (te.median < best) { best = te.median; bc = calls[c]; }
-        }
+        for (int c = 0; c < 3; c++)
+            if (tm[5 + c].median < best) { best = tm[5 + c].median; bc = calls[c]; }
         fprintf(tc, "%zu,%.2f,%.2f,%s,%zu,%zu,%.3f,%.3f,%zu,%zu\n", sd.triangle_count, tr.median * per, best * per,
                 embree_call_name(bc), rb.count, in.stream_size, in.build_seconds + in.wide_seconds,
                 embree_ref_build_seconds(e), in.held_bytes, embree_ref_bytes(e));

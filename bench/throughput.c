@@ -3,7 +3,8 @@
  * rtcOccluded likewise for any hit), timed through the plain yardstick
  * (embree_plain_trace: fill, call, copy out) with its packing cost beside each row, on the
  * same rays, in the same process, for primary and diffuse-bounce rays, closest and
- * any hit, 1 and 2 threads; medians of repeated runs after a warm-up; every result
+ * any hit, 1 and 2 threads; medians of repeated runs after a warm-up, every row of a ray
+ * set and query (both thread counts) timed in the same rounds (time_interleaved); every result
  * validated against the double-precision reference after timing. Primary rays are laid out
  * in 64x64-pixel tiles of 4x4 blocks whose halves and quarters are the 4x2 and 2x2 blocks,
  * so consecutive rays form the paper's packets at every width; the bounce rays keep that
@@ -177,8 +178,15 @@ int main(int argc, char **argv)
             if (unfit < n)
                 fprintf(stderr, "rsbench-throughput: %s %s ray %zu is unfit for Embree: no Embree rows\n", used,
                         set_names[r], unfit);
-            for (int any = 0; any < 2; any++)
-                for (int threads = 1; threads <= 2; threads++) {
+            for (int any = 0; any < 2; any++) {
+                /* every row of this ray set and query, both thread counts, timed in the
+                   same rounds (time_interleaved): the ratios and thread gains the report
+                   draws from these rows compare runs made at the same time */
+                enum { MAXROWS = 2 * (int)(sizeof backends / sizeof *backends) };
+                job jobs[2 * MAXROWS];
+                const backend_def *rowdef[MAXROWS];
+                int nrow = 0;
+                for (int threads = 1; threads <= 2; threads++)
                     for (size_t c = 0; c < sizeof backends / sizeof *backends; c++) {
                         const backend_def *bd = &backends[c];
                         /* one thread: the stream kernels, packet8 and Embree's calls (the
@@ -202,44 +210,64 @@ int main(int argc, char **argv)
                         const char *sbv = getenv("RSBENCH_SINGLE_BELOW");
                         if (sbv && *sbv && bd->kernel == RS_KERNEL_WIDE && bd->single_below == 0)
                             j.opt.single_below = (size_t)strtoull(sbv, NULL, 10);
-                        const char *backend = bd->name;
-                        timing t = time_runs(run_job, &j, runs);
-                        /* the self-check (issue 14): how much of an Embree row is packing */
-                        double pack_share = -1.0;
-                        if (j.e) {
-                            j.pack_only = 1;
-                            timing tp = time_runs(run_job, &j, runs);
-                            j.pack_only = 0;
-                            pack_share = tp.median / t.median;
-                            run_job(&j); /* the real hits again, for the check below */
-                        }
-                        /* validation after timing: hit/miss always; prim only where the
-                           backend reports it (closest hit) */
-                        exact_score sc = exact_score_hits(er, hits, n);
-                        size_t wrong = any ? 0 : sc.wrong_prim;
-                        if (any) {
-                            /* Embree's any-hit calls do not say which triangle they hit, so
-                               a hit on a triangle at the ray's start (exact_ref.h) cannot be
-                               told apart: those rays are left out of the any-hit check */
-                            sc.lost = sc.false_hit = 0;
-                            for (size_t i = 0; i < n; i++) {
-                                if (er[i].start_prim != RS_INVALID) continue;
-                                sc.lost += er[i].cls == CLEAR_HIT && hits[i].prim == RS_INVALID;
-                                sc.false_hit += er[i].cls == CLEAR_MISS && hits[i].prim != RS_INVALID;
-                            }
-                        }
-                        const char *verdict = wrong == 0 && sc.lost == 0 && sc.false_hit == 0 ? "ok" : "MISMATCH";
-                        char pack[32] = "";
-                        if (pack_share >= 0) snprintf(pack, sizeof pack, " pack %.1f%%", 100 * pack_share);
-                        printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s%s\n", used, set_names[r],
-                               any ? "any" : "closest", backend, threads, n / t.median * 1e-6, n / t.max * 1e-6,
-                               n / t.min * 1e-6, verdict, pack);
-                        fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu,%.4f\n", used, set_names[r],
-                                any ? "any" : "closest", backend, threads, n, n / t.median * 1e-6, n / t.max * 1e-6,
-                                n / t.min * 1e-6, wrong, sc.lost, sc.false_hit, sc.clear_hit, pack_share);
-                        fflush(stdout);
+                        rowdef[nrow] = bd;
+                        jobs[nrow++] = j;
                     }
+                /* the self-check (issue 14): each Embree row's timed loop without the
+                   Embree call, as a rival of its own in the same rounds */
+                int packof[MAXROWS], nj = nrow;
+                for (int i = 0; i < nrow; i++) {
+                    packof[i] = -1;
+                    if (!jobs[i].e) continue;
+                    jobs[nj] = jobs[i];
+                    jobs[nj].pack_only = 1;
+                    packof[i] = nj++;
                 }
+                void (*fns[2 * MAXROWS])(void *);
+                void *ctxs[2 * MAXROWS];
+                timing tm[2 * MAXROWS];
+                for (int i = 0; i < nj; i++) {
+                    fns[i] = run_job;
+                    ctxs[i] = &jobs[i];
+                }
+                if (time_interleaved(fns, ctxs, nj, runs, tm) != 0) {
+                    fprintf(stderr, "rsbench-throughput: out of memory\n");
+                    return 1;
+                }
+                for (int i = 0; i < nrow; i++) {
+                    job *jp = &jobs[i];
+                    timing t = tm[i];
+                    double pack_share = packof[i] >= 0 ? tm[packof[i]].median / t.median : -1.0;
+                    run_job(jp); /* this row's real hits again, for the check below */
+                    /* validation after timing: hit/miss always; prim only where the
+                       backend reports it (closest hit) */
+                    exact_score sc = exact_score_hits(er, hits, n);
+                    size_t wrong = any ? 0 : sc.wrong_prim;
+                    if (any) {
+                        /* Embree's any-hit calls do not say which triangle they hit, so
+                           a hit on a triangle at the ray's start (exact_ref.h) cannot be
+                           told apart: those rays are left out of the any-hit check */
+                        sc.lost = sc.false_hit = 0;
+                        for (size_t q = 0; q < n; q++) {
+                            if (er[q].start_prim != RS_INVALID) continue;
+                            sc.lost += er[q].cls == CLEAR_HIT && hits[q].prim == RS_INVALID;
+                            sc.false_hit += er[q].cls == CLEAR_MISS && hits[q].prim != RS_INVALID;
+                        }
+                    }
+                    const char *verdict = wrong == 0 && sc.lost == 0 && sc.false_hit == 0 ? "ok" : "MISMATCH";
+                    const char *backend = rowdef[i]->name;
+                    const int threads = jp->threads;
+                    char pack[32] = "";
+                    if (pack_share >= 0) snprintf(pack, sizeof pack, " pack %.1f%%", 100 * pack_share);
+                    printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s%s\n", used, set_names[r],
+                           any ? "any" : "closest", backend, threads, n / t.median * 1e-6, n / t.max * 1e-6,
+                           n / t.min * 1e-6, verdict, pack);
+                    fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu,%.4f\n", used, set_names[r],
+                            any ? "any" : "closest", backend, threads, n, n / t.median * 1e-6, n / t.max * 1e-6,
+                            n / t.min * 1e-6, wrong, sc.lost, sc.false_hit, sc.clear_hit, pack_share);
+                    fflush(stdout);
+                }
+            }
             free(er);
             free(hits);
         }

@@ -37,3 +37,25 @@ timing time_runs(void (*fn)(void *), void *ctx, int runs)
     free(s);
     return t;
 }
+
+int time_interleaved(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out)
+{
+    if (runs < 1) runs = 1;
+    if (k < 1) return 0;
+    double *s = malloc((size_t)k * (size_t)runs * sizeof *s);
+    if (!s) {
+        for (int i = 0; i < k; i++) out[i] = (timing){ 0, 0, 0, 0 };
+        return -1;
+    }
+    for (int i = 0; i < k; i++) fn[i](ctx[i]);
+    for (int r = 0; r < runs; r++)
+        for (int q = 0; q < k; q++) {
+            int i = r % 2 ? k - 1 - q : q;
+            double t0 = rs_clock_seconds();
+            fn[i](ctx[i]);
+            s[(size_t)i * (size_t)runs + (size_t)r] = rs_clock_seconds() - t0;
+        }
+    for (int i = 0; i < k; i++) out[i] = timing_of(s + (size_t)i * (size_t)runs, runs);
+    free(s);
+    return 0;
+}

@@ -16,4 +16,12 @@ timing timing_of(double *s, int n);
 /* Runs fn(ctx) once to warm up, then runs times and summarises. */
 timing time_runs(void (*fn)(void *), void *ctx, int runs);
 
+/* The same for k rivals timed against each other: each fn[i](ctx[i]) runs once to warm
+ * up, then `runs` rounds run every one of them once, in order in even rounds and in
+ * reverse in odd ones, so that a change in the machine's speed during the measurement
+ * (this VM's speed drifts by tens of percent over seconds) falls on all of them alike
+ * rather than on whichever was timed at the time. out[i] summarises fn[i]'s runs.
+ * Returns 0, or -1 (out[] zeroed) when out of memory. */
+int time_interleaved(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out);
+
 #endif /* RS_BENCH_TIMING_H */
