@@ -282,19 +282,25 @@ static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, si
         free(sc.one);
     }
     free(buf);
-    /* the parts gathered in ray order */
+    /* the parts gathered in ray order, over the threads (each part's place known first) */
     size_t total = 0;
-    for (size_t c = 0; !failed && c < nchunks; c++) total += parts[c].size;
+    size_t *place = failed ? NULL : malloc(nchunks * sizeof *place);
+    if (!failed && !place) failed = 1;
+    for (size_t c = 0; !failed && c < nchunks; c++) {
+        place[c] = total;
+        total += parts[c].size;
+    }
     rs_hit *all = NULL;
-    if (!failed && total > 0 && !(all = malloc(total * sizeof(rs_hit)))) failed = 1;
+    if (!failed && total > 0 && !(all = rs_big_alloc(total * sizeof(rs_hit)))) failed = 1;
     if (!failed) {
-        size_t at = 0;
-        for (size_t c = 0; c < nchunks; c++) {
-            if (parts[c].size) memcpy(all + at, bufs[parts[c].thread].h + parts[c].off, parts[c].size * sizeof(rs_hit));
-            at += parts[c].size;
-        }
+        const int gather_parallel = parallel && total > 65536;
+#pragma omp parallel for num_threads(gather_parallel ? nthreads : 1) if (gather_parallel) schedule(dynamic, 1)
+        for (long c = 0; c < (long)nchunks; c++)
+            if (parts[c].size)
+                memcpy(all + place[c], bufs[parts[c].thread].h + parts[c].off, parts[c].size * sizeof(rs_hit));
         *out = (rs_hit_list){ all, total };
     }
+    free(place);
     for (int t = 0; t < nthreads; t++) free(bufs[t].h);
     free(bufs);
     free(parts);
