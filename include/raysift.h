@@ -368,6 +368,36 @@ RS_API rs_status rs_hit_list_columns(const rs_hit_list *list, const uint32_t *co
                                      int64_t *ray, float *t, float *u, float *v, int64_t *prim,
                                      const rs_options *opt);
 
+/* Every hit of a call as the library holds it once the walk is done: in parts, one per
+   chunk of rays the threads took, not yet packed. For a caller that takes the records as
+   columns (rs_hit_parts_columns) without the packed copy rs_trace_all_list makes (a
+   third less memory at the peak, one pass over the records less). Since 0.3. */
+typedef struct rs_hit_parts rs_hit_parts;
+
+/* rs_trace_all_list_arrays_shifted, the records left in parts: *out the parts (free them
+   with rs_hit_parts_free), or NULL on any error (then nothing is held). The same walk, the
+   same counts, the same records (in rs_hit_parts_columns' columns, the same order as
+   rs_trace_all_list's), the same errors (RS_ERR_ARGUMENT also for a NULL out). Since 0.3. */
+RS_API rs_status rs_trace_all_parts(const rs_scene *scene, const rs_ray_arrays *rays, const double *shift,
+                                    size_t n, size_t max_hits, uint32_t *counts, unsigned flags,
+                                    const rs_options *opt, rs_hit_parts **out);
+
+/* The number of records the parts hold (what rs_trace_all_list's out->size would be); 0
+   for NULL. Since 0.3. */
+RS_API size_t rs_hit_parts_size(const rs_hit_parts *parts);
+
+/* The parts' records as columns, as rs_hit_list_columns writes a list's: record k of
+   rs_hit_parts_size(parts) in ray order, ray[k] its ray's index, t, u, v, prim (int64) its
+   fields; a column may be NULL (not written). counts must be the call's (each chunk's
+   kept records are checked against them). Over opt's threads (NULL: defaults; only the
+   thread count is read). RS_OK, or RS_ERR_ARGUMENT (parts NULL, counts NULL with rays,
+   counts that do not describe the parts), nothing written. Since 0.3. */
+RS_API rs_status rs_hit_parts_columns(const rs_hit_parts *parts, const uint32_t *counts, int64_t *ray, float *t,
+                                      float *u, float *v, int64_t *prim, const rs_options *opt);
+
+/* Frees what the parts hold; NULL: nothing. Since 0.3. */
+RS_API void rs_hit_parts_free(rs_hit_parts *parts);
+
 /* Builds now what a trace with options opt (NULL: defaults) needs and the scene does not
    hold yet (the wide tree of the width, for the wide kernels), which the first such trace
    call would otherwise build; counted in rs_scene_info. Thread-safe. Returns RS_OK,

@@ -1,6 +1,7 @@
 /* The public entry points for every hit along the rays (closest and any hit: api.c):
  * rs_trace_all (caller-sized slots per ray), rs_trace_all_list (packed, sized by the
- * library), rs_count_crossings and rs_points_inside. Each splits the rays into chunks of
+ * library), rs_trace_all_parts (the same records left in the threads' parts, for
+ * rs_hit_parts_columns), rs_count_crossings and rs_points_inside. Each splits the rays into chunks of
  * 1,024 that the threads take dynamically and runs one all-hits walk on each
  * (trace/all.c over the binary tree, trace/all_wide.c over a wide tree: the same records). */
 #include <math.h>
@@ -173,11 +174,23 @@ int rs_hit_buf_reserve(rs_hit_buf *b, size_t more)
     return 1;
 }
 
-/* Where one chunk's records are: in thread `thread`'s buffer from `off`, `size` of them. */
+/* Where one chunk's records are: rays [b, e) of the call, in thread `thread`'s buffer from
+   `off`, `size` of them. */
 typedef struct list_part {
-    size_t off, size;
+    size_t b, e, off, size;
     int thread;
 } list_part;
+
+/* Every kept record of a call, as the threads left them (rs_hit_parts in raysift.h): the
+   chunks in ray order, each chunk's records in its thread's buffer and, at place[c], where
+   they begin in the packed list. */
+struct rs_hit_parts {
+    size_t n, max_hits, total, nchunks;
+    int nthreads;
+    rs_hit_buf *bufs; /* one per thread */
+    list_part *parts; /* one per chunk */
+    size_t *place;    /* one per chunk */
+};
 
 /* A thread's scratch for the one-ray walks: the first walk's slots and the second walk's
    (the stream walk needs none). */
@@ -236,25 +249,41 @@ static int list_chunk(const all_walk *w, const rs_scene *s, const ray_source *sr
     return 1;
 }
 
-static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, uint32_t *counts,
-                          unsigned flags, const rs_options *opt, rs_hit_list *out)
+void rs_hit_parts_free(rs_hit_parts *p)
 {
-    if (out) *out = (rs_hit_list){ NULL, 0 };
-    if (!s || !out || max_hits == 0 || (n > 0 && (!source_ok(src) || !counts))) return RS_ERR_ARGUMENT;
+    if (!p) return;
+    for (int t = 0; p->bufs && t < p->nthreads; t++) free(p->bufs[t].h);
+    free(p->bufs);
+    free(p->parts);
+    free(p->place);
+    free(p);
+}
+
+size_t rs_hit_parts_size(const rs_hit_parts *p) { return p ? p->total : 0; }
+
+/* The all-hits walk of rays [0, n) of src, every chunk's kept records left in its
+   thread's buffer (*out: NULL on any error). */
+static rs_status all_parts(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, uint32_t *counts,
+                           unsigned flags, const rs_options *opt, rs_hit_parts **out)
+{
+    *out = NULL;
+    if (!s || max_hits == 0 || (n > 0 && (!source_ok(src) || !counts))) return RS_ERR_ARGUMENT;
     rs_options o;
     all_walk w;
     rs_status st = all_setup(s, n, flags, opt, &w, &o);
-    if (st != RS_OK || n == 0) return st;
+    if (st != RS_OK) return st;
     const size_t chunk = all_chunk_rays(&w, n, o.threads);
     const int parallel = o.threads > 1 && n > chunk;
     const int nthreads = parallel ? (int)o.threads : 1;
     const size_t nchunks = (n + chunk - 1) / chunk;
+    rs_hit_parts *p = calloc(1, sizeof *p);
     float *buf = NULL;
-    rs_hit_buf *bufs = calloc((size_t)nthreads, sizeof *bufs);
-    list_part *parts = calloc(nchunks, sizeof *parts);
-    if (!bufs || !parts || source_buffers(src, chunk, (size_t)nthreads, &buf) != 0) {
-        free(bufs);
-        free(parts);
+    if (!p) return RS_ERR_NO_MEMORY;
+    *p = (rs_hit_parts){ n, max_hits, 0, nchunks, nthreads, calloc((size_t)nthreads, sizeof(rs_hit_buf)),
+                         calloc(nchunks ? nchunks : 1, sizeof(list_part)),
+                         malloc((nchunks ? nchunks : 1) * sizeof(size_t)) };
+    if (!p->bufs || !p->parts || !p->place || source_buffers(src, chunk, (size_t)nthreads, &buf) != 0) {
+        rs_hit_parts_free(p);
         return RS_ERR_NO_MEMORY;
     }
     int failed = 0;
@@ -271,40 +300,61 @@ static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, si
             stop = failed;
             if (stop) continue;
             const size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
-            parts[c] = (list_part){ bufs[t].size, 0, t };
-            if (!list_chunk(&w, s, src, b, e, max_hits, counts, mine, &sc, &bufs[t])) {
+            p->parts[c] = (list_part){ b, e, p->bufs[t].size, 0, t };
+            if (!list_chunk(&w, s, src, b, e, max_hits, counts, mine, &sc, &p->bufs[t])) {
 #pragma omp atomic write
                 failed = 1;
             }
-            parts[c].size = bufs[t].size - parts[c].off;
+            p->parts[c].size = p->bufs[t].size - p->parts[c].off;
         }
         free(sc.slots);
         free(sc.one);
     }
     free(buf);
-    /* the parts gathered in ray order, over the threads (each part's place known first) */
-    size_t total = 0;
-    size_t *place = failed ? NULL : malloc(nchunks * sizeof *place);
-    if (!failed && !place) failed = 1;
-    for (size_t c = 0; !failed && c < nchunks; c++) {
-        place[c] = total;
-        total += parts[c].size;
+    if (failed) {
+        rs_hit_parts_free(p);
+        return RS_ERR_NO_MEMORY;
     }
+    for (size_t c = 0; c < nchunks; c++) {
+        p->place[c] = p->total;
+        p->total += p->parts[c].size;
+    }
+    *out = p;
+    return RS_OK;
+}
+
+/* Whether a pass over the parts' records (gather, columns) runs over the threads. */
+static int parts_parallel(const rs_hit_parts *p, unsigned threads)
+{
+    return threads > 1 && p->total > 65536 && p->nchunks > 1;
+}
+
+static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, size_t max_hits, uint32_t *counts,
+                          unsigned flags, const rs_options *opt, rs_hit_list *out)
+{
+    if (out) *out = (rs_hit_list){ NULL, 0 };
+    if (!out) return RS_ERR_ARGUMENT;
+    rs_hit_parts *p;
+    rs_status st = all_parts(s, src, n, max_hits, counts, flags, opt, &p);
+    if (st != RS_OK || n == 0) {
+        rs_hit_parts_free(p);
+        return st;
+    }
+    /* the parts gathered in ray order, over the threads */
     rs_hit *all = NULL;
-    if (!failed && total > 0 && !(all = rs_big_alloc(total * sizeof(rs_hit)))) failed = 1;
-    if (!failed) {
-        const int gather_parallel = parallel && total > 65536;
-#pragma omp parallel for num_threads(gather_parallel ? nthreads : 1) if (gather_parallel) schedule(dynamic, 1)
-        for (long c = 0; c < (long)nchunks; c++)
-            if (parts[c].size)
-                memcpy(all + place[c], bufs[parts[c].thread].h + parts[c].off, parts[c].size * sizeof(rs_hit));
-        *out = (rs_hit_list){ all, total };
+    if (p->total > 0 && !(all = rs_big_alloc(p->total * sizeof(rs_hit)))) {
+        rs_hit_parts_free(p);
+        return RS_ERR_NO_MEMORY;
     }
-    free(place);
-    for (int t = 0; t < nthreads; t++) free(bufs[t].h);
-    free(bufs);
-    free(parts);
-    return failed ? RS_ERR_NO_MEMORY : RS_OK;
+    const int par = parts_parallel(p, (unsigned)p->nthreads);
+#pragma omp parallel for num_threads(par ? p->nthreads : 1) if (par) schedule(dynamic, 1)
+    for (long c = 0; c < (long)p->nchunks; c++) {
+        const list_part *q = &p->parts[c];
+        if (q->size) memcpy(all + p->place[c], p->bufs[q->thread].h + q->off, q->size * sizeof(rs_hit));
+    }
+    *out = (rs_hit_list){ all, p->total };
+    rs_hit_parts_free(p);
+    return RS_OK;
 }
 
 rs_status rs_trace_all_list(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, uint32_t *counts,
@@ -335,6 +385,56 @@ rs_status rs_trace_all_list_arrays_shifted(const rs_scene *s, const rs_ray_array
     }
     const ray_source src = { NULL, r, shift };
     return all_list(s, &src, n, max_hits, counts, flags, opt, out);
+}
+
+rs_status rs_trace_all_parts(const rs_scene *s, const rs_ray_arrays *r, const double *shift, size_t n,
+                             size_t max_hits, uint32_t *counts, unsigned flags, const rs_options *opt,
+                             rs_hit_parts **out)
+{
+    if (!out) return RS_ERR_ARGUMENT;
+    *out = NULL;
+    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64) ||
+        (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2]))))
+        return RS_ERR_ARGUMENT;
+    const ray_source src = { NULL, r, shift };
+    return all_parts(s, &src, n, max_hits, counts, flags, opt, out);
+}
+
+rs_status rs_hit_parts_columns(const rs_hit_parts *p, const uint32_t *counts, int64_t *ray, float *t, float *u,
+                               float *v, int64_t *prim, const rs_options *opt)
+{
+    if (!p || (p->n > 0 && !counts)) return RS_ERR_ARGUMENT;
+    rs_options o;
+    rs_status st = rs_options_resolve(opt, &o);
+    if (st != RS_OK) return st;
+    /* counts must describe the parts: each chunk's kept records its part's size */
+    const size_t mh = p->max_hits;
+    for (size_t c = 0; c < p->nchunks; c++) {
+        size_t k = 0;
+        for (size_t i = p->parts[c].b; i < p->parts[c].e; i++) k += counts[i] < mh ? counts[i] : mh;
+        if (k != p->parts[c].size) return RS_ERR_ARGUMENT;
+    }
+    const int par = parts_parallel(p, o.threads);
+#pragma omp parallel for num_threads(par ? o.threads : 1) if (par) schedule(dynamic, 1)
+    for (long c = 0; c < (long)p->nchunks; c++) {
+        const list_part *q = &p->parts[c];
+        const size_t at = p->place[c], m = q->size;
+        const rs_hit *h = m ? p->bufs[q->thread].h + q->off : NULL;
+        if (ray) {
+            size_t k = at;
+            for (size_t i = q->b; i < q->e; i++) {
+                const size_t kc = counts[i] < mh ? counts[i] : mh;
+                for (size_t j = 0; j < kc; j++) ray[k + j] = (int64_t)i;
+                k += kc;
+            }
+        }
+        /* one loop per column: each a contiguous stream of writes */
+        if (t) for (size_t k = 0; k < m; k++) t[at + k] = h[k].t;
+        if (u) for (size_t k = 0; k < m; k++) u[at + k] = h[k].u;
+        if (v) for (size_t k = 0; k < m; k++) v[at + k] = h[k].v;
+        if (prim) for (size_t k = 0; k < m; k++) prim[at + k] = (int64_t)h[k].prim;
+    }
+    return RS_OK;
 }
 
 void rs_hit_list_free(rs_hit_list *list)

@@ -137,6 +137,48 @@ static int columns_match(const rs_hit_list *l, const uint32_t *counts, size_t n,
     return good;
 }
 
+/* 1 when rs_trace_all_parts on the float32 arrays a (the rays of the list's call) gives
+   the counts c and, through rs_hit_parts_columns, the columns rs_hit_list_columns gives
+   for list l; and when it refuses counts that do not describe the parts (nothing written). */
+static int parts_match(const rs_scene *s, const rs_ray_arrays *a, size_t n, size_t max_hits, const uint32_t *c,
+                       unsigned flags, const rs_options *o, const rs_hit_list *l)
+{
+    uint32_t *pc = malloc((n ? n : 1) * sizeof *pc);
+    rs_hit_parts *const unset = (rs_hit_parts *)&pc, *p = unset; /* the call must set it */
+    int good = pc && rs_trace_all_parts(s, a, NULL, n, max_hits, pc, flags, o, &p) == RS_OK;
+    if (p == unset) { good = 0; p = NULL; }
+    good = good && p && memcmp(pc, c, n * sizeof *pc) == 0 && rs_hit_parts_size(p) == l->size;
+    const size_t m = l->size ? l->size : 1;
+    int64_t *ray[2], *prim[2];
+    float *t[2], *u[2], *v[2];
+    for (int k = 0; k < 2; k++) {
+        ray[k] = malloc(m * sizeof(int64_t)); prim[k] = malloc(m * sizeof(int64_t));
+        t[k] = malloc(m * sizeof(float)); u[k] = malloc(m * sizeof(float)); v[k] = malloc(m * sizeof(float));
+        good &= ray[k] && prim[k] && t[k] && u[k] && v[k];
+        if (good) {
+            memset(ray[k], k, m * sizeof(int64_t)); memset(prim[k], k, m * sizeof(int64_t));
+            memset(t[k], k, m * sizeof(float)); memset(u[k], k, m * sizeof(float)); memset(v[k], k, m * sizeof(float));
+        }
+    }
+    good = good && rs_hit_list_columns(l, c, n, max_hits, ray[0], t[0], u[0], v[0], prim[0], o) == RS_OK &&
+           rs_hit_parts_columns(p, pc, ray[1], t[1], u[1], v[1], prim[1], o) == RS_OK &&
+           memcmp(ray[0], ray[1], l->size * sizeof(int64_t)) == 0 && memcmp(prim[0], prim[1], l->size * sizeof(int64_t)) == 0 &&
+           memcmp(t[0], t[1], l->size * sizeof(float)) == 0 && memcmp(u[0], u[1], l->size * sizeof(float)) == 0 &&
+           memcmp(v[0], v[1], l->size * sizeof(float)) == 0;
+    /* a ray's count changed so that it keeps one record more: refused, nothing written */
+    size_t i = 0;
+    while (i < n && pc[i] >= max_hits) i++;
+    if (good && i < n && l->size > 0) {
+        pc[i] += 1;
+        int64_t before = ray[1][0];
+        good &= rs_hit_parts_columns(p, pc, ray[1], NULL, NULL, NULL, NULL, o) == RS_ERR_ARGUMENT && ray[1][0] == before;
+    }
+    rs_hit_parts_free(p);
+    for (int k = 0; k < 2; k++) { free(ray[k]); free(prim[k]); free(t[k]); free(u[k]); free(v[k]); }
+    free(pc);
+    return good;
+}
+
 /* rs_trace_all_list (and its arrays form, float64 AoS) = rs_trace_all with room for every
    hit, packed: for the plain test, the exactly-once rule and Moller-Trumbore, the binary,
    stream and one-ray wide walks, 1 and 2 threads, and max_hits 1, 5, 16, 17 and all (with
@@ -153,6 +195,14 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
     int uniform = 1;
     for (size_t i = 0; i < n; i++) uniform &= r->tnear[i] == tn[0] && r->tfar[i] == tf[0];
     const rs_ray_arrays ra = { RS_REAL_FLOAT64, aos, aos + 3, 6 * sizeof(double), 6 * sizeof(double), NULL, NULL, 0, 0 };
+    /* the same rays as float32 arrays with their own segments (rs_trace_all_parts) */
+    float *a32 = malloc(n * 6 * sizeof *a32);
+    for (size_t i = 0; i < n; i++) {
+        const float v[6] = { r->org_x[i], r->org_y[i], r->org_z[i], r->dir_x[i], r->dir_y[i], r->dir_z[i] };
+        memcpy(a32 + 6 * i, v, sizeof v);
+    }
+    const rs_ray_arrays r32 = { RS_REAL_FLOAT32, a32, a32 + 3, 6 * sizeof(float), 6 * sizeof(float), r->tnear, r->tfar,
+                                sizeof(float), sizeof(float) };
     int bad = 0, runs = 0, second = 0;
     size_t max_count = 0;
     for (int test = 0; test < 3; test++) {
@@ -191,6 +241,7 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
                         }
                         wrong |= at != l.size || (l.size == 0) != (l.hits == NULL);
                         if (!wrong && form == 0) wrong |= !columns_match(&l, got_c, n, mhs[k], threads);
+                        if (!wrong && form == 0) wrong |= !parts_match(s, &r32, n, mhs[k], got_c, flags, &o, &l);
                         bad += wrong;
                         runs++;
                         rs_hit_list_free(&l);
@@ -201,10 +252,10 @@ static void check_list(const char *name, const rs_scene *s, const rs_rays *r, si
             }
         }
     }
-    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed, and rs_hit_list_columns its records (plain, exactly once, MT; binary, stream and one-ray wide walks; "
+    ok(bad == 0, "%s: rs_trace_all_list (SoA%s) = rs_trace_all, packed, rs_hit_list_columns its records and rs_trace_all_parts' columns the same (plain, exactly once, MT; binary, stream and one-ray wide walks; "
        "1, 2 threads; max_hits 1, 5, 16, 17, all: %d of %d differ; up to %zu hits a ray, %d rays over 16)",
        name, uniform ? " and float64 AoS" : "", bad, runs, max_count, second);
-    free(want_c); free(got_c); free(aos);
+    free(want_c); free(got_c); free(aos); free(a32);
 }
 
 /* A stack of `layers` unit squares (two triangles each) at z = 0, 1, ...: rays along z
@@ -584,6 +635,37 @@ int main(void)
         ok(refused, "rs_trace_all_list: max_hits 0, NULL counts, rays, scene or out, unknown flags or type, MT with the rule refused; out left empty");
         ok(rs_trace_all_list(s, &r, 0, 4, NULL, 0, NULL, &l) == RS_OK && !l.hits && l.size == 0,
            "rs_trace_all_list: no rays, an empty list");
+        {
+            /* the parts form: the same refusals, *out NULL after each */
+            static const float o3[3] = { 0, 0, 0 }, d3[3] = { 1, 0, 0 };
+            const rs_ray_arrays ok_arrays = { RS_REAL_FLOAT32, o3, d3, 0, 0, NULL, NULL, 0, 0 };
+            const double inf_shift[3] = { 0.0, INFINITY, 0.0 };
+            rs_hit_parts *p = (rs_hit_parts *)&l;
+            int pr = rs_trace_all_parts(s, &ok_arrays, NULL, 1, 0, &c, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(s, &ok_arrays, NULL, 1, 4, NULL, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(s, &bad_type, NULL, 1, 4, &c, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(s, &ok_arrays, inf_shift, 1, 4, &c, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(NULL, &ok_arrays, NULL, 1, 4, &c, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(s, NULL, NULL, 1, 4, &c, 0, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            p = (rs_hit_parts *)&l;
+            pr &= rs_trace_all_parts(s, &ok_arrays, NULL, 1, 4, &c, 8, NULL, &p) == RS_ERR_ARGUMENT && !p;
+            pr &= rs_trace_all_parts(s, &ok_arrays, NULL, 1, 4, &c, 0, NULL, NULL) == RS_ERR_ARGUMENT;
+            int64_t rr0 = -7;
+            pr &= rs_hit_parts_columns(NULL, &c, &rr0, NULL, NULL, NULL, NULL, NULL) == RS_ERR_ARGUMENT && rr0 == -7;
+            pr &= rs_hit_parts_size(NULL) == 0;
+            rs_hit_parts_free(NULL);
+            ok(pr, "rs_trace_all_parts: max_hits 0, NULL counts, rays, scene or out, unknown flags or type, a shift not finite refused, *out NULL; NULL parts: size 0, columns refused, free nothing");
+            p = NULL;
+            ok(rs_trace_all_parts(s, &ok_arrays, NULL, 0, 4, NULL, 0, NULL, &p) == RS_OK && p && rs_hit_parts_size(p) == 0 &&
+                   rs_hit_parts_columns(p, NULL, NULL, NULL, NULL, NULL, NULL, NULL) == RS_OK,
+               "rs_trace_all_parts: no rays, empty parts, their (no) columns written");
+            rs_hit_parts_free(p);
+        }
         rs_hit_list_free(NULL);
         rs_hit_list_free(&l);
         /* the columns of a list refused when counts do not describe it; nothing written */

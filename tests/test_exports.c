@@ -122,8 +122,9 @@ int main(void)
         return tap_done();
     }
     /* 13 through 0.2; 0.3 adds rs_trace_all_list, rs_trace_all_list_arrays, rs_hit_list_free,
-       rs_trace_arrays_shifted, rs_trace_all_list_arrays_shifted, rs_hit_list_columns */
-    ok(api.n == 19, "include/raysift.h marks %d functions RS_API (19: the API)", api.n);
+       rs_trace_arrays_shifted, rs_trace_all_list_arrays_shifted, rs_hit_list_columns,
+       rs_trace_all_parts, rs_hit_parts_size, rs_hit_parts_columns, rs_hit_parts_free */
+    ok(api.n == 23, "include/raysift.h marks %d functions RS_API (23: the API)", api.n);
     if (nm_defined(so, 1, &exported) != 0) {
         ok(0, "nm -D %s", so);
         names_free(&api);

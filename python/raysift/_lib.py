@@ -94,6 +94,12 @@ def _load() -> ctypes.CDLL:
         "rs_hit_list_free": (None, [POINTER(HitList)]),
         "rs_hit_list_columns": (c_int, [POINTER(HitList), POINTER(c_uint32), c_size_t, c_size_t, c_void_p, c_void_p,
                                         c_void_p, c_void_p, c_void_p, POINTER(Options)]),
+        "rs_trace_all_parts": (c_int, [c_void_p, POINTER(RayArrays), POINTER(c_double), c_size_t, c_size_t,
+                                       POINTER(c_uint32), c_uint, POINTER(Options), POINTER(c_void_p)]),
+        "rs_hit_parts_size": (c_size_t, [c_void_p]),
+        "rs_hit_parts_columns": (c_int, [c_void_p, POINTER(c_uint32), c_void_p, c_void_p, c_void_p, c_void_p,
+                                         c_void_p, POINTER(Options)]),
+        "rs_hit_parts_free": (None, [c_void_p]),
         "rs_points_inside": (c_int, [c_void_p, POINTER(c_float), c_size_t, POINTER(c_uint8), POINTER(Options)]),
     }
     for name, (res, args) in sig.items():

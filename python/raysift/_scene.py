@@ -239,23 +239,22 @@ class Scene:
             return AllHits(np.zeros(0, np.int64), e, np.zeros(0, np.int64), e.copy(), e.copy())
         counts = np.zeros(rays.n, np.uint32)
         o = _options(options)
-        packed = _lib.HitList()
-        # the library packs the kept records ray-major (a shift of None is NULL:
-        # rs_trace_all_list_arrays itself)
-        _lib.check(lib.rs_trace_all_list_arrays_shifted(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n,
-                                                        cap, counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
-                                                        flags, ctypes.byref(o), ctypes.byref(packed)), "all hits")
-        # then splits them into columns, each record with its ray's index, in one pass of
-        # its threads (rs_hit_list_columns), and its copy is freed
+        parts = ctypes.c_void_p()
+        cp = counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32))
+        # the library keeps the records where its threads left them (a shift of None is
+        # NULL: the rays as given) ...
+        _lib.check(lib.rs_trace_all_parts(self._scene(), ctypes.byref(rays.arrays), rays.shift, rays.n, cap, cp,
+                                          flags, ctypes.byref(o), ctypes.byref(parts)), "all hits")
+        # ... and writes them straight into the columns, ray-major, each record with its
+        # ray's index, in one pass of its threads (rs_hit_parts_columns); then frees them
         try:
-            m = packed.size
+            m = lib.rs_hit_parts_size(parts)
             ray, prim = np.empty(m, np.int64), np.empty(m, np.int64)
             t, u, v = np.empty(m, np.float32), np.empty(m, np.float32), np.empty(m, np.float32)
-            _lib.check(lib.rs_hit_list_columns(ctypes.byref(packed), counts.ctypes.data_as(ctypes.POINTER(ctypes.c_uint32)),
-                                               rays.n, cap, ray.ctypes.data, t.ctypes.data, u.ctypes.data,
-                                               v.ctypes.data, prim.ctypes.data, ctypes.byref(o)), "all hits")
+            _lib.check(lib.rs_hit_parts_columns(parts, cp, ray.ctypes.data, t.ctypes.data, u.ctypes.data,
+                                                v.ctypes.data, prim.ctypes.data, ctypes.byref(o)), "all hits")
         finally:
-            lib.rs_hit_list_free(ctypes.byref(packed))
+            lib.rs_hit_parts_free(parts)
         return AllHits(ray, t, prim, u, v)
 
     def count_crossings(self, origins: ArrayLike, directions: ArrayLike, tnear: ArrayLike = 0.0,
