@@ -62,13 +62,18 @@ def read_rays(path):
     return rec[:, 0:3].astype(np.float64), rec[:, 3:6].astype(np.float64)
 
 
-def timed(fn, runs):
-    ts, out = [], None
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        out = fn()
-        ts.append(time.perf_counter() - t0)
-    return float(np.median(ts)), float(min(ts)), float(max(ts)), out
+def interleaved(fns, runs):
+    """Each fn timed `runs` times in the same rounds, every round calling each once in turn
+    (forward, then backward), as rsbench-throughput times its rows: this machine's speed
+    drifts over seconds, and calls timed one after another would compare different
+    moments. The seconds of each fn's calls, in fns' order."""
+    ts = [[] for _ in fns]
+    for r in range(runs):
+        for i in (range(len(fns)) if r % 2 == 0 else reversed(range(len(fns)))):
+            t0 = time.perf_counter()
+            fns[i]()
+            ts[i].append(time.perf_counter() - t0)
+    return ts
 
 
 class Embreex:
@@ -121,10 +126,20 @@ def speed_rows(name, mesh, o, d, runs, rows):
     tm_rs.intersects_first(o[:64], d[:64])
     if tm_tri is not None:
         tm_tri.intersects_first(o[:64], d[:64])
-    for query, who, fn, count in cases:
-        med, lo, hi, _ = timed(fn, runs if count == n else 1)
+    # the calls on all the rays timed against each other (interleaved); those on a slice
+    # of the rays once, after them
+    full = [i for i, c in enumerate(cases) if c[3] == n]
+    ts = [[] for _ in cases]
+    for i, t in zip(full, interleaved([cases[i][2] for i in full], runs)):
+        ts[i] = t
+    for i, (query, who, fn, count) in enumerate(cases):
+        if count != n:
+            t0 = time.perf_counter()
+            fn()
+            ts[i].append(time.perf_counter() - t0)
+        med = float(np.median(ts[i]))
         rows.append({"scene": name, "triangles": len(f), "query": query, "library": who, "rays": count,
-                     "mrays_s": count / med / 1e6, "min_s": lo, "max_s": hi})
+                     "mrays_s": count / med / 1e6, "min_s": min(ts[i]), "max_s": max(ts[i])})
 
 
 def contains_rows(name, mesh, runs, rows):
@@ -133,11 +148,12 @@ def contains_rows(name, mesh, runs, rows):
     pts = rng.uniform(lo, hi, (200000, 3))
     rs = raysift.Scene(mesh.vertices, mesh.faces)
     tm_em = EmbreeIntersector(mesh)
-    for who, fn in (("raysift Scene.contains", lambda: rs.contains(pts)),
-                    ("trimesh (embreex) contains_points", lambda: tm_em.contains_points(pts))):
-        med, a, b, _ = timed(fn, runs)
+    rivals = (("raysift Scene.contains", lambda: rs.contains(pts)),
+              ("trimesh (embreex) contains_points", lambda: tm_em.contains_points(pts)))
+    for (who, _), t in zip(rivals, interleaved([fn for _, fn in rivals], runs)):
         rows.append({"scene": name, "triangles": len(mesh.faces), "query": "contains", "library": who,
-                     "rays": len(pts), "mrays_s": len(pts) / med / 1e6, "min_s": a, "max_s": b})
+                     "rays": len(pts), "mrays_s": len(pts) / float(np.median(t)) / 1e6, "min_s": min(t),
+                     "max_s": max(t)})
 
 
 def exactness_rows(name, mesh, exact_rows):
@@ -214,7 +230,7 @@ def main():
         fh.write(f"Python {sys.version.split()[0]}, numpy {np.__version__}, trimesh {trimesh.__version__}, "
                  f"embreex (Embree 4) as installed by tools/pyenv.sh; raysift {raysift.__version__} (2 threads). "
                  f"Rays: the scenes' diffuse bounce rays at {res}x{res} (`raysift rays --kind diffuse`), random rays "
-                 f"for trimesh's primitives; median of {runs} calls (min..max seconds); ray_triangle and the one-call rows "
+                 f"for trimesh's primitives; median of {runs} calls (min..max seconds), a scene's calls timed in the same rounds, in turn; ray_triangle and the one-call rows "
                  "on fewer rays, once. " + " ".join(notes) + "\n\n")
         fh.write("| scene | triangles | query | library | rays | Mrays/s | s (min..max) | raysift's speed-up |\n")
         fh.write("|---|---|---|---|---|---|---|---|\n")
