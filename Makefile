@@ -253,9 +253,11 @@ test-simd:
 	@python3 tools/simd_check.py --expect-fail $(CC) $(SIMD_CHECK_FLAGS) -march=$(ARCH) -- tests/simd/not_vectorizable.c
 	@echo "test-simd: the check fails on a marked loop left scalar (tests/simd/not_vectorizable.c), as it must"
 
-# The fast inner loop: no package check, no sanitizers, fuzzers or bench; the test suite
-# with its smaller workloads (RAYSIFT_FAST, as under the sanitizers).
-check: all
+# The fast inner loop: no sanitizers, fuzzers or bench; the test suite with its smaller
+# workloads (RAYSIFT_FAST, as under the sanitizers). Missing packages are installed first,
+# as by test and bench (quiet when present): a fresh clone's first `make check` builds.
+check: deps
+	@$(MAKE) --no-print-directory -j$(JOBS) all
 	RAYSIFT_FAST=1 RAYSIFT=$(abspath $(BUILD)/raysift) prove --exec '' $(TEST_BIN) $(BUILD)/tests/header_cxx
 	$(BUILD)/tests/example_embed
 

@@ -357,6 +357,33 @@ static rs_status all_list(const rs_scene *s, const ray_source *src, size_t n, si
     return RS_OK;
 }
 
+/* Columns of the records h[0..m) of rays [rb, re) (their kept counts min(counts[i], mh)),
+   written from index `at` on: rs_hit_list_columns' and rs_hit_parts_columns' one pass. */
+static void write_columns(const rs_hit *h, size_t m, size_t at, const uint32_t *counts, size_t rb, size_t re,
+                          size_t mh, int64_t *ray, float *t, float *u, float *v, int64_t *prim)
+{
+    if (ray) {
+        size_t k = at;
+        for (size_t i = rb; i < re; i++) {
+            const size_t c = counts[i] < mh ? counts[i] : mh;
+            for (size_t j = 0; j < c; j++) ray[k + j] = (int64_t)i;
+            k += c;
+        }
+    }
+    /* one loop per column: each a contiguous stream of writes */
+    if (t) for (size_t k = 0; k < m; k++) t[at + k] = h[k].t;
+    if (u) for (size_t k = 0; k < m; k++) u[at + k] = h[k].u;
+    if (v) for (size_t k = 0; k < m; k++) v[at + k] = h[k].v;
+    if (prim) for (size_t k = 0; k < m; k++) prim[at + k] = (int64_t)h[k].prim;
+}
+
+/* 1 when r's element type is known and shift (may be NULL) finite. */
+static int arrays_ok(const rs_ray_arrays *r, const double *shift)
+{
+    return r && (r->type == RS_REAL_FLOAT32 || r->type == RS_REAL_FLOAT64) &&
+           (!shift || (isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2])));
+}
+
 rs_status rs_trace_all_list(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, uint32_t *counts,
                             unsigned flags, const rs_options *opt, rs_hit_list *out)
 {
@@ -378,8 +405,7 @@ rs_status rs_trace_all_list_arrays_shifted(const rs_scene *s, const rs_ray_array
                                            size_t max_hits, uint32_t *counts, unsigned flags, const rs_options *opt,
                                            rs_hit_list *out)
 {
-    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64) ||
-        (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2])))) {
+    if (!arrays_ok(r, shift)) {
         if (out) *out = (rs_hit_list){ NULL, 0 };
         return RS_ERR_ARGUMENT;
     }
@@ -393,9 +419,7 @@ rs_status rs_trace_all_parts(const rs_scene *s, const rs_ray_arrays *r, const do
 {
     if (!out) return RS_ERR_ARGUMENT;
     *out = NULL;
-    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64) ||
-        (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2]))))
-        return RS_ERR_ARGUMENT;
+    if (!arrays_ok(r, shift)) return RS_ERR_ARGUMENT;
     const ray_source src = { NULL, r, shift };
     return all_parts(s, &src, n, max_hits, counts, flags, opt, out);
 }
@@ -419,20 +443,7 @@ rs_status rs_hit_parts_columns(const rs_hit_parts *p, const uint32_t *counts, in
     for (long c = 0; c < (long)p->nchunks; c++) {
         const list_part *q = &p->parts[c];
         const size_t at = p->place[c], m = q->size;
-        const rs_hit *h = m ? p->bufs[q->thread].h + q->off : NULL;
-        if (ray) {
-            size_t k = at;
-            for (size_t i = q->b; i < q->e; i++) {
-                const size_t kc = counts[i] < mh ? counts[i] : mh;
-                for (size_t j = 0; j < kc; j++) ray[k + j] = (int64_t)i;
-                k += kc;
-            }
-        }
-        /* one loop per column: each a contiguous stream of writes */
-        if (t) for (size_t k = 0; k < m; k++) t[at + k] = h[k].t;
-        if (u) for (size_t k = 0; k < m; k++) u[at + k] = h[k].u;
-        if (v) for (size_t k = 0; k < m; k++) v[at + k] = h[k].v;
-        if (prim) for (size_t k = 0; k < m; k++) prim[at + k] = (int64_t)h[k].prim;
+        write_columns(m ? p->bufs[q->thread].h + q->off : NULL, m, at, counts, q->b, q->e, mh, ray, t, u, v, prim);
     }
     return RS_OK;
 }
@@ -472,21 +483,8 @@ rs_status rs_hit_list_columns(const rs_hit_list *list, const uint32_t *counts, s
     const int parallel = o.threads > 1 && total > 65536;
 #pragma omp parallel for num_threads(parallel ? o.threads : 1) if (parallel) schedule(static)
     for (long b = 0; b < (long)nblocks; b++) {
-        const size_t b0 = at[b], b1 = at[b + 1];
-        if (ray) {
-            size_t k = b0;
-            const size_t e = ((size_t)b + 1) * BLOCK < n ? ((size_t)b + 1) * BLOCK : n;
-            for (size_t i = (size_t)b * BLOCK; i < e; i++) {
-                const size_t c = counts[i] < max_hits ? counts[i] : max_hits;
-                for (size_t j = 0; j < c; j++) ray[k + j] = (int64_t)i;
-                k += c;
-            }
-        }
-        /* one loop per column: each a contiguous stream of writes */
-        if (t) for (size_t k = b0; k < b1; k++) t[k] = h[k].t;
-        if (u) for (size_t k = b0; k < b1; k++) u[k] = h[k].u;
-        if (v) for (size_t k = b0; k < b1; k++) v[k] = h[k].v;
-        if (prim) for (size_t k = b0; k < b1; k++) prim[k] = (int64_t)h[k].prim;
+        const size_t rb = (size_t)b * BLOCK, re = rb + BLOCK < n ? rb + BLOCK : n;
+        write_columns(h ? h + at[b] : NULL, at[b + 1] - at[b], at[b], counts, rb, re, max_hits, ray, t, u, v, prim);
     }
     free(at);
     return RS_OK;
