@@ -9,9 +9,22 @@
 
 The conventions (float32 tracing, barycentrics, invalid rays) are in ``raysift.Scene``'s
 module docstring; the C API they wrap is include/raysift.h. ``raysift.trimesh`` holds a
-drop-in ray intersector for trimesh (imported only there).
+drop-in ray intersector for trimesh, loaded on first use of
+``raysift.trimesh`` (no separate import needed).
 """
+from typing import Any
+
 from ._scene import AllHits, Hits, Scene
 
 __version__ = "0.3.0"
 __all__ = ["Scene", "Hits", "AllHits", "__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    """``raysift.trimesh`` loaded on first use (PEP 562): ``import raysift`` alone does not
+    load the adapter, and ``raysift.trimesh.RayMeshIntersector`` works without a separate
+    ``import raysift.trimesh``."""
+    if name == "trimesh":
+        import importlib
+        return importlib.import_module(__name__ + ".trimesh")
+    raise AttributeError(f"module 'raysift' has no attribute {name!r}")

@@ -27,7 +27,9 @@ their semantics where they are defined, exactly where those are not:
   ``scale_to_box=False``: the coordinates are rounded as given.
 
 Queries take the keyword options of ``raysift.Scene`` (kernel, width, threads, isect) via
-the constructor's ``options``. trimesh is imported only by this module.
+the constructor's ``options``. The module does not import trimesh: it reads the mesh's
+``vertices`` and ``faces`` (and its hash, to rebuild when they change); ``raysift.trimesh``
+loads it on first use.
 """
 from __future__ import annotations
 
