@@ -187,27 +187,37 @@ if ! grep -q "W=16" "$OUT/throughput.txt" 2>/dev/null && ! grep -q ',raysift-[a-
 fi
 echo "### Best raysift kernel against Embree's best call (2 threads)"
 echo
-echo "Ratio: the medians' ratio; spread: slowest raysift run over fastest Embree run .. fastest over slowest (the same $RUNS runs)."
+echo "Ratio: the medians' ratio; spread: slowest raysift run over fastest Embree run .. fastest over slowest (the same $RUNS runs, unpaired: the widest the runs allow); per round: the two rows' ratio in each of the $RUNS rounds (both rows ran in every round, seconds apart: the paired comparison), lowest..highest."
 echo
-echo "| scene | rays | query | raysift best | Mrays/s | Embree best | Mrays/s | ratio | spread |"
-echo "|---|---|---|---|---|---|---|---|---|"
+echo "| scene | rays | query | raysift best | Mrays/s | Embree best | Mrays/s | ratio | spread | per round |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+# the best row of each library per scene, ray set and query at 2 threads; $15: its Mrays/s
+# round by round (';' between), paired with the rival's by round index
 BEST_AWK='NR > 1 && $5 == 2 { gsub(/"/, "", $1); k = $1 "|" $2 "|" $3;
     if (!(k in seen)) { seen[k] = 1; order[++n] = k }
-    if ($4 ~ /^raysift/) { if ($7 > rs[k]) { rs[k] = $7; rn[k] = $4; rlo[k] = $8; rhi[k] = $9 } }
-    else if ($7 > em[k]) { em[k] = $7; en[k] = $4; elo[k] = $8; ehi[k] = $9 } }'
+    if ($4 ~ /^raysift/) { if ($7 > rs[k]) { rs[k] = $7; rn[k] = $4; rlo[k] = $8; rhi[k] = $9; rr[k] = $15 } }
+    else if ($7 > em[k]) { em[k] = $7; en[k] = $4; elo[k] = $8; ehi[k] = $9; er[k] = $15 } }
+  function paired(k, want,    a, b, na, nb, q, x, lo, hi) {
+    na = split(rr[k], a, ";"); nb = split(er[k], b, ";"); lo = hi = -1;
+    for (q = 1; q <= na && q <= nb; q++) if (b[q] > 0) { x = a[q] / b[q]; if (lo < 0 || x < lo) lo = x; if (x > hi) hi = x }
+    return want == "lo" ? lo : hi }'
 awk -F, "$BEST_AWK"'
-  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|");
-    printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** | %.2f..%.2f |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k],
-      (em[k] > 0 ? rs[k] / em[k] : 0), (ehi[k] > 0 ? rlo[k] / ehi[k] : 0), (elo[k] > 0 ? rhi[k] / elo[k] : 0) } }' "$OUT/throughput.csv"
+  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|"); lo = paired(k, "lo");
+    printf "| %s | %s | %s | %s | %.2f | %s | %.2f | **%.2f** | %.2f..%.2f | %s |\n", p[1], p[2], p[3], rn[k], rs[k], en[k], em[k],
+      (em[k] > 0 ? rs[k] / em[k] : 0), (ehi[k] > 0 ? rlo[k] / ehi[k] : 0), (elo[k] > 0 ? rhi[k] / elo[k] : 0),
+      (lo >= 0 ? sprintf("%.2f..%.2f", lo, paired(k, "hi")) : "") } }' "$OUT/throughput.csv"
 echo
 echo "### Targets (issues 7 and 16): raysift's best at >= 1.0x Embree's best called plainly (aim 1.3x), 2 threads"
 echo
-echo "| scene | rays | query | ratio | >= 1.0 | >= 1.3 |"
-echo "|---|---|---|---|---|---|"
+echo "The floor is also checked round by round (issue 16: at least 1.0x in every run): the lowest of the paired per-round ratios above."
+echo
+echo "| scene | rays | query | ratio | >= 1.0 | >= 1.3 | >= 1.0 in every round |"
+echo "|---|---|---|---|---|---|---|"
 awk -F, "$BEST_AWK"'
-  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|"); r = em[k] > 0 ? rs[k] / em[k] : 0;
-    printf "| %s | %s | %s | %.2f | %s | %s |\n", p[1], p[2], p[3], r,
-      (r >= 1.0 ? "met" : sprintf("missed by %.0f%%", 100 * (1 - r))), (r >= 1.3 ? "met" : sprintf("%.0f%% short", 100 * (1.3 - r) / 1.3)) } }' "$OUT/throughput.csv"
+  END { for (i = 1; i <= n; i++) { k = order[i]; split(k, p, "|"); r = em[k] > 0 ? rs[k] / em[k] : 0; lo = paired(k, "lo");
+    printf "| %s | %s | %s | %.2f | %s | %s | %s |\n", p[1], p[2], p[3], r,
+      (r >= 1.0 ? "met" : sprintf("missed by %.0f%%", 100 * (1 - r))), (r >= 1.3 ? "met" : sprintf("%.0f%% short", 100 * (1.3 - r) / 1.3)),
+      (lo < 0 ? "" : lo >= 1.0 ? sprintf("met (lowest %.2f)", lo) : sprintf("missed (lowest %.2f)", lo)) } }' "$OUT/throughput.csv"
 echo
 echo "### Every configuration"
 echo

@@ -149,7 +149,7 @@ int main(int argc, char **argv)
     rs_options defaults;
     rs_options_default(&defaults);
     const unsigned native_width = defaults.width; /* 16 where built for AVX-512, else 8 */
-    fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits,pack_share\n");
+    fprintf(csv, "scene,rays,query,backend,threads,nrays,mrays_median,mrays_min,mrays_max,wrong_prim,lost,false_hit,clear_hits,pack_share,mrays_rounds\n");
     printf("%-28s %-8s %-7s %-16s %3s %10s %16s %s\n", "scene", "rays", "query", "backend", "thr", "Mrays/s", "min..max", "check");
     for (int a = 4; a < argc; a++) {
         scene_data sd;
@@ -230,7 +230,9 @@ int main(int argc, char **argv)
                     fns[i] = run_job;
                     ctxs[i] = &jobs[i];
                 }
-                if (time_interleaved(fns, ctxs, nj, runs, tm) != 0) {
+                /* each run's time kept by round: the report pairs rivals round by round */
+                double *rounds = malloc((size_t)nj * (size_t)(runs > 0 ? runs : 1) * sizeof *rounds);
+                if (!rounds || time_interleaved_rounds(fns, ctxs, nj, runs, tm, rounds) != 0) {
                     fprintf(stderr, "rsbench-throughput: out of memory\n");
                     return 1;
                 }
@@ -262,11 +264,16 @@ int main(int argc, char **argv)
                     printf("%-28.28s %-8s %-7s %-16s %3d %10.2f %7.2f..%-7.2f %s%s\n", used, set_names[r],
                            any ? "any" : "closest", backend, threads, n / t.median * 1e-6, n / t.max * 1e-6,
                            n / t.min * 1e-6, verdict, pack);
-                    fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu,%.4f\n", used, set_names[r],
+                    fprintf(csv, "\"%s\",%s,%s,%s,%d,%zu,%.4f,%.4f,%.4f,%zu,%zu,%zu,%zu,%.4f,", used, set_names[r],
                             any ? "any" : "closest", backend, threads, n, n / t.median * 1e-6, n / t.max * 1e-6,
                             n / t.min * 1e-6, wrong, sc.lost, sc.false_hit, sc.clear_hit, pack_share);
+                    /* Mrays/s of every round, in round order, ';' between */
+                    for (int q = 0; q < t.runs; q++)
+                        fprintf(csv, "%s%.4f", q ? ";" : "", n / rounds[(size_t)i * (size_t)t.runs + (size_t)q] * 1e-6);
+                    fprintf(csv, "\n");
                     fflush(stdout);
                 }
+                free(rounds);
             }
             free(er);
             free(hits);

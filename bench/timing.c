@@ -40,6 +40,12 @@ timing time_runs(void (*fn)(void *), void *ctx, int runs)
 
 int time_interleaved(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out)
 {
+    return time_interleaved_rounds(fn, ctx, k, runs, out, NULL);
+}
+
+int time_interleaved_rounds(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out,
+                            double *rounds)
+{
     if (runs < 1) runs = 1;
     if (k < 1) return 0;
     double *s = malloc((size_t)k * (size_t)runs * sizeof *s);
@@ -55,6 +61,8 @@ int time_interleaved(void (*const *fn)(void *), void *const *ctx, int k, int run
             fn[i](ctx[i]);
             s[(size_t)i * (size_t)runs + (size_t)r] = rs_clock_seconds() - t0;
         }
+    if (rounds)
+        for (size_t q = 0; q < (size_t)k * (size_t)runs; q++) rounds[q] = s[q];
     for (int i = 0; i < k; i++) out[i] = timing_of(s + (size_t)i * (size_t)runs, runs);
     free(s);
     return 0;

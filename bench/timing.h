@@ -24,4 +24,10 @@ timing time_runs(void (*fn)(void *), void *ctx, int runs);
  * Returns 0, or -1 (out[] zeroed) when out of memory. */
 int time_interleaved(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out);
 
+/* time_interleaved, and each run's seconds kept in round order: rounds[i * runs + r] is
+ * fn[i]'s time in round r (rounds: k * runs entries), so that two rivals can be compared
+ * round by round, each pair of times taken within one round. */
+int time_interleaved_rounds(void (*const *fn)(void *), void *const *ctx, int k, int runs, timing *out,
+                            double *rounds);
+
 #endif /* RS_BENCH_TIMING_H */
