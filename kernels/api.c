@@ -190,8 +190,7 @@ rs_status rs_trace_arrays_shifted(const rs_scene *s, const rs_ray_arrays *r, con
                                   rs_query query, size_t max_hits, rs_hit *hits, uint32_t *counts, unsigned flags,
                                   const rs_options *opt)
 {
-    if (!r || (r->type != RS_REAL_FLOAT32 && r->type != RS_REAL_FLOAT64)) return RS_ERR_ARGUMENT;
-    if (shift && !(isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2]))) return RS_ERR_ARGUMENT;
+    if (!rs_arrays_ok(r, shift)) return RS_ERR_ARGUMENT;
     const ray_source src = { NULL, r, shift };
     switch (query) {
     case RS_QUERY_CLOSEST: return trace(s, &src, n, hits, opt, 0);

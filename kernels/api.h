@@ -4,6 +4,8 @@
 #ifndef RS_API_H
 #define RS_API_H
 
+#include <math.h>
+
 #include "kernels.h"
 #include "ray_source.h"
 
@@ -25,6 +27,14 @@ static inline size_t rs_stream_rays(size_t n, size_t max_stream, unsigned thread
     k = (k + t - 1) / t * t;
     const size_t rays = (n + k - 1) / k;
     return rays ? rays : 1;
+}
+
+/* 1 when the arrays call's rays r have a known element type and its shift (NULL: none)
+   is finite: what every entry point taking rs_ray_arrays checks first. */
+static inline int rs_arrays_ok(const rs_ray_arrays *r, const double *shift)
+{
+    return r && (r->type == RS_REAL_FLOAT32 || r->type == RS_REAL_FLOAT64) &&
+           (!shift || (isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2])));
 }
 
 /* rs_trace_all on any ray source (rs_trace_arrays' RS_QUERY_ALL). */

@@ -377,13 +377,6 @@ static void write_columns(const rs_hit *h, size_t m, size_t at, const uint32_t *
     if (prim) for (size_t k = 0; k < m; k++) prim[at + k] = (int64_t)h[k].prim;
 }
 
-/* 1 when r's element type is known and shift (may be NULL) finite. */
-static int arrays_ok(const rs_ray_arrays *r, const double *shift)
-{
-    return r && (r->type == RS_REAL_FLOAT32 || r->type == RS_REAL_FLOAT64) &&
-           (!shift || (isfinite(shift[0]) && isfinite(shift[1]) && isfinite(shift[2])));
-}
-
 rs_status rs_trace_all_list(const rs_scene *s, const rs_rays *rays, size_t n, size_t max_hits, uint32_t *counts,
                             unsigned flags, const rs_options *opt, rs_hit_list *out)
 {
@@ -405,7 +398,7 @@ rs_status rs_trace_all_list_arrays_shifted(const rs_scene *s, const rs_ray_array
                                            size_t max_hits, uint32_t *counts, unsigned flags, const rs_options *opt,
                                            rs_hit_list *out)
 {
-    if (!arrays_ok(r, shift)) {
+    if (!rs_arrays_ok(r, shift)) {
         if (out) *out = (rs_hit_list){ NULL, 0 };
         return RS_ERR_ARGUMENT;
     }
@@ -419,7 +412,7 @@ rs_status rs_trace_all_parts(const rs_scene *s, const rs_ray_arrays *r, const do
 {
     if (!out) return RS_ERR_ARGUMENT;
     *out = NULL;
-    if (!arrays_ok(r, shift)) return RS_ERR_ARGUMENT;
+    if (!rs_arrays_ok(r, shift)) return RS_ERR_ARGUMENT;
     const ray_source src = { NULL, r, shift };
     return all_parts(s, &src, n, max_hits, counts, flags, opt, out);
 }
