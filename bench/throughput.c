@@ -231,7 +231,7 @@ int main(int argc, char **argv)
                     ctxs[i] = &jobs[i];
                 }
                 /* each run's time kept by round: the report pairs rivals round by round */
-                double *rounds = malloc((size_t)nj * (size_t)(runs > 0 ? runs : 1) * sizeof *rounds);
+                double *rounds = malloc((size_t)(nj > 0 ? nj : 1) * (size_t)(runs > 0 ? runs : 1) * sizeof *rounds);
                 if (!rounds || time_interleaved_rounds(fns, ctxs, nj, runs, tm, rounds) != 0) {
                     fprintf(stderr, "rsbench-throughput: out of memory\n");
                     return 1;
