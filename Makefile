@@ -107,7 +107,7 @@ all: $(BUILD)/libraysift.a $(BUILD)/libraysift.so $(BUILD)/raysift $(MPI_BIN) $(
 
 help:
 	@echo "make            build libraysift.{a,so}, raysift and the tests into $(BUILD)/"
-	@echo "make check      the fast inner loop: build, run the test suite with smaller workloads"
+	@echo "make check      the fast inner loop: install missing packages, build, run the test suite with smaller workloads"
 	@echo "make test       install missing packages, build, run all tests (incl. ASan/UBSan)"
 	@echo "make bench      install missing packages, build, run the benchmark (QUICK=1: reduced)"
 	@echo "make test-python  the Python package's tests and trimesh's ray tests, in $(VENV)"
