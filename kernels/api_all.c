@@ -174,6 +174,14 @@ int rs_hit_buf_reserve(rs_hit_buf *b, size_t more)
     return 1;
 }
 
+/* The records rays [b, e) keep: each ray's hits up to cap (min(counts[i], cap) each). */
+static size_t kept_records(const uint32_t *counts, size_t b, size_t e, size_t cap)
+{
+    size_t k = 0;
+    for (size_t i = b; i < e; i++) k += counts[i] < cap ? counts[i] : cap;
+    return k;
+}
+
 /* Where one chunk's records are: rays [b, e) of the call, in thread `thread`'s buffer from
    `off`, `size` of them. */
 typedef struct list_part {
@@ -225,9 +233,7 @@ static int list_chunk(const all_walk *w, const rs_scene *s, const ray_source *sr
     }
     if (!sc->slots && !(sc->slots = malloc(ALL_CHUNK * slots * sizeof(rs_hit)))) return 0;
     all_run(w, s, &chunk_rays, 0, m, slots, sc->slots, counts + b);
-    size_t need = 0;
-    for (size_t j = 0; j < m; j++) need += counts[b + j] < max_hits ? counts[b + j] : max_hits;
-    if (!rs_hit_buf_reserve(out, need)) return 0;
+    if (!rs_hit_buf_reserve(out, kept_records(counts, b, b + m, max_hits))) return 0;
     for (size_t j = 0; j < m; j++) {
         const size_t keep = counts[b + j] < max_hits ? counts[b + j] : max_hits;
         const rs_hit *from = sc->slots + j * slots;
@@ -426,11 +432,8 @@ rs_status rs_hit_parts_columns(const rs_hit_parts *p, const uint32_t *counts, in
     if (st != RS_OK) return st;
     /* counts must describe the parts: each chunk's kept records its part's size */
     const size_t mh = p->max_hits;
-    for (size_t c = 0; c < p->nchunks; c++) {
-        size_t k = 0;
-        for (size_t i = p->parts[c].b; i < p->parts[c].e; i++) k += counts[i] < mh ? counts[i] : mh;
-        if (k != p->parts[c].size) return RS_ERR_ARGUMENT;
-    }
+    for (size_t c = 0; c < p->nchunks; c++)
+        if (kept_records(counts, p->parts[c].b, p->parts[c].e, mh) != p->parts[c].size) return RS_ERR_ARGUMENT;
     const int par = parts_parallel(p, o.threads);
 #pragma omp parallel for num_threads(par ? o.threads : 1) if (par) schedule(dynamic, 1)
     for (long c = 0; c < (long)p->nchunks; c++) {
@@ -464,8 +467,7 @@ rs_status rs_hit_list_columns(const rs_hit_list *list, const uint32_t *counts, s
     size_t total = 0;
     for (size_t b = 0; b < nblocks; b++) {
         at[b] = total;
-        const size_t e = (b + 1) * BLOCK < n ? (b + 1) * BLOCK : n;
-        for (size_t i = b * BLOCK; i < e; i++) total += counts[i] < max_hits ? counts[i] : max_hits;
+        total += kept_records(counts, b * BLOCK, (b + 1) * BLOCK < n ? (b + 1) * BLOCK : n, max_hits);
     }
     at[nblocks] = total;
     if (total != list->size) {
