@@ -6,14 +6,17 @@
  * outside any timing. Flush-to-zero and denormals-are-zero are set once per thread, as
  * Embree's documentation asks of its users.
  *
- * The team: an OpenMP team of the call's thread count takes chunks of 1,024 consecutive
- * rays dynamically, as rs_trace_* hands rays to its packet kernels (kernels/api.c; its
- * stream kernels take whole streams of up to RS_STREAM_SIZE_DEFAULT rays instead); one
- * thread runs on the calling thread. Small chunks balance the two threads better than
- * whole streams (conference primary rays, rtcIntersect16 coherent: 31.6 against 30.5
- * Mrays/s, within the noise), so Embree is not handicapped by the team. */
+ * The team: an OpenMP team of the call's thread count takes chunks of consecutive rays
+ * dynamically, as rs_trace_* hands SoA rays to its packet kernels and by the same rule
+ * (rs_packet_chunk, kernels/chunks.h: about 16 chunks per thread, at least 1,024 rays;
+ * its stream kernels take whole streams instead); one thread runs on the calling thread.
+ * Chunks balance the two threads better than whole halves (conference primary rays,
+ * rtcIntersect16 coherent: 31.6 against 30.5 Mrays/s, within the noise), and 1,024-ray
+ * chunks whatever the call cost Embree up to 13 % (docs/performance.md, session 23), so
+ * Embree is not handicapped by the team. */
 #include "embree_ref.h"
 #include "embree_ref_priv.h"
+#include "../kernels/chunks.h"
 
 #include <math.h>
 #include <pmmintrin.h>
@@ -32,8 +35,6 @@ size_t embree_plain_first_unfit(const rs_rays *r, size_t n)
     return n;
 }
 
-/* Rays per chunk of the team: 1,024, a multiple of every packet width (see above). */
-enum { CHUNK = 1024 };
 
 /* Stands in for the Embree call in the packing-cost self-check: the compiler must still
    fill the structs and read them back, as around a real call. */
@@ -173,7 +174,9 @@ static void range(RTCScene sc, const rs_rays *r, size_t b, size_t e, rs_hit *hit
 void embree_plain_trace(const embree_ref *e, const rs_rays *rays, size_t n, rs_hit *hits, int any,
                         embree_call call, unsigned threads, int pack_only)
 {
-    const size_t chunk = CHUNK;
+    /* the team's chunks, by raysift's packet kernels' rule (a multiple of every packet
+       width, see above) */
+    const size_t chunk = rs_packet_chunk(n, threads);
     const long nchunks = (long)((n + chunk - 1) / chunk);
     RTCScene sc = e->scene;
     if (threads <= 1) {

@@ -13,6 +13,7 @@ static int omp_get_thread_num(void) { return 0; }
 #endif
 
 #include "api.h"
+#include "chunks.h"
 
 void rs_options_default(rs_options *opt)
 {
@@ -135,10 +136,12 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
         if (!cfg.wide && !(cfg.nodes = rs_scene_binary(s))) return RS_ERR_NO_MEMORY;
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
-    /* Chunks: whole streams for the stream kernel, 1024 rays (a multiple of every packet
-       width, so packets never straddle chunks) otherwise. SoA rays on one thread go in
-       one call (the kernel splits them the same way); other sources a chunk at a time. */
-    size_t chunk = o.kernel == RS_KERNEL_STREAM || o.kernel == RS_KERNEL_WIDE ? cfg.stream_size : 1024;
+    /* Chunks: whole streams for the stream kernels; for the packet kernels on SoA rays a
+       share of the threads' (rs_packet_chunk), on other sources RS_CHUNK_QUANTUM rays (the
+       transposed rays stay in the core's first cache). SoA rays on one thread go in one
+       call (the kernel splits them the same way); other sources a chunk at a time. */
+    const int streams = o.kernel == RS_KERNEL_STREAM || o.kernel == RS_KERNEL_WIDE;
+    size_t chunk = streams ? cfg.stream_size : src->soa ? rs_packet_chunk(n, o.threads) : RS_CHUNK_QUANTUM;
     const int parallel = o.threads > 1 && n > chunk;
     if (chunk > n) chunk = n > 0 ? n : 1;
     float *buf;
