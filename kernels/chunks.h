@@ -19,9 +19,11 @@
 
 /* Rays per chunk when n rays go to `threads` threads: n / (RS_CHUNKS_PER_THREAD x threads)
    rounded up to a multiple of RS_CHUNK_QUANTUM, at least RS_CHUNK_QUANTUM. Chunks of
-   1024 rays whatever the call cost raysift's frustum packets 9-30 % at 2 threads on 1M
-   camera rays and Embree's 16-wide calls 0-13 % (the start of every chunk, where
-   nothing has been fetched ahead yet; docs/performance.md, session 23). */
+   1,024 rays whatever the call cost raysift's frustum packets 3-25 % at 2 threads on 1M
+   camera rays and Embree's coherent 16-wide calls up to 12 %: what costs is the two
+   threads' pieces alternating in memory every 1,024 rays (round-robin static chunks of
+   1,024 cost the same, so it is not the dispatch; fetching each chunk's first packets
+   ahead did not recover it; docs/performance.md, session 23). */
 static inline size_t rs_packet_chunk(size_t n, unsigned threads)
 {
     const size_t per = (size_t)RS_CHUNKS_PER_THREAD * (threads > 1 ? threads : 1);
