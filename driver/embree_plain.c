@@ -12,8 +12,8 @@
  * its stream kernels take whole streams instead); one thread runs on the calling thread.
  * Chunks balance the two threads better than whole halves (conference primary rays,
  * rtcIntersect16 coherent: 31.6 against 30.5 Mrays/s, within the noise), and 1,024-ray
- * chunks whatever the call cost Embree up to 13 % (docs/performance.md, session 23), so
- * Embree is not handicapped by the team. */
+ * chunks whatever the call cost Embree's coherent 16-wide calls up to 12 % on 1M camera
+ * rays (docs/performance.md, session 23), so Embree is not handicapped by the team. */
 #include "embree_ref.h"
 #include "embree_ref_priv.h"
 #include "../kernels/chunks.h"
@@ -34,7 +34,6 @@ size_t embree_plain_first_unfit(const rs_rays *r, size_t n)
     }
     return n;
 }
-
 
 /* Stands in for the Embree call in the packing-cost self-check: the compiler must still
    fill the structs and read them back, as around a real call. */

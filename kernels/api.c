@@ -137,9 +137,10 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     }
     rs_kernel_fn fn = ks->fn[any ? 1 : 0][o.stats ? 1 : 0];
     /* Chunks: whole streams for the stream kernels; for the packet kernels on SoA rays a
-       share of the threads' (rs_packet_chunk), on other sources RS_CHUNK_QUANTUM rays (the
-       transposed rays stay in the core's first cache). SoA rays on one thread go in one
-       call (the kernel splits them the same way); other sources a chunk at a time. */
+       share of the threads' (rs_packet_chunk), on other sources RS_CHUNK_QUANTUM rays, as
+       before (each chunk is transposed into its thread's buffer first; not measured with
+       longer chunks). SoA rays on one thread go in one call (the kernel splits them the
+       same way); other sources a chunk at a time. */
     const int streams = o.kernel == RS_KERNEL_STREAM || o.kernel == RS_KERNEL_WIDE;
     size_t chunk = streams ? cfg.stream_size : src->soa ? rs_packet_chunk(n, o.threads) : RS_CHUNK_QUANTUM;
     const int parallel = o.threads > 1 && n > chunk;

@@ -13,8 +13,9 @@
 #define RS_CHUNK_QUANTUM 1024
 
 /* Chunks each thread takes on average: enough that a thread running slower than the
-   others (this machine's cores do, by 10-20 % within one call) hands the rest of its
-   share over to them, chunk by chunk (the team takes chunks in order as it frees up). */
+   others (this VM's two cores did, by up to a third within one call: docs/performance.md,
+   session 23, item 5) hands the rest of its share over to them, chunk by chunk (the team
+   takes chunks in order as it frees up). */
 #define RS_CHUNKS_PER_THREAD 16
 
 /* Rays per chunk when n rays go to `threads` threads: n / (RS_CHUNKS_PER_THREAD x threads)
