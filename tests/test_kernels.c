@@ -8,12 +8,15 @@
  * bit-identical to the reference's whenever both report the same triangle. A different
  * triangle is allowed only for a tie (the same t) or for a ray the double-precision
  * reference calls ambiguous (at an edge, where traversal order may decide). Any-hit must
- * agree with closest-hit on hit/miss for every ray. */
+ * agree with closest-hit on hit/miss for every ray. The packet kernels give the same
+ * records, byte for byte, at 1, 2 and 3 threads (their chunks, kernels/chunks.h, are
+ * whole packets). */
 #include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "chunks.h"
 #include "exact_ref.h"
 #include "raygen.h"
 #include "tap.h"
@@ -179,6 +182,60 @@ static void check_lengths(const char *scene, const rs_scene *s, const ray_buffer
     free(h);
 }
 
+/* The packet kernels' records at 2 and 3 threads against 1 thread's, byte for byte:
+   their chunks (rs_packet_chunk) hold whole packets, so no packet depends on the team. */
+static void check_threads(const char *scene, const rs_scene *s, const ray_buffer *rb)
+{
+    rs_rays rays = ray_buffer_view(rb);
+    /* enough rays for chunks longer than one quantum at 2 and 3 threads (32 and 48 chunks
+       of 1,024 hold 32,768 and 49,152 rays) */
+    const size_t n = rb->count < 50000 ? rb->count : 50000;
+    rs_hit *one = malloc(n * sizeof *one), *h = malloc(n * sizeof *h);
+    const rs_kernel kinds[2] = { RS_KERNEL_PACKET, RS_KERNEL_WIDE_PACKET };
+    for (int wi = 0; wi < 3; wi++) {
+        size_t differ = 0, runs = 0;
+        for (int k = 0; k < 2; k++)
+            for (int any = 0; any < 2; any++) {
+                rs_options o;
+                rs_options_default(&o);
+                o.kernel = kinds[k];
+                o.width = widths[wi];
+                o.threads = 1;
+                (any ? rs_trace_any : rs_trace_closest)(s, &rays, n, one, &o);
+                for (unsigned t = 2; t <= 3; t++) {
+                    o.threads = t;
+                    (any ? rs_trace_any : rs_trace_closest)(s, &rays, n, h, &o);
+                    differ += memcmp(one, h, n * sizeof *h) != 0;
+                    runs++;
+                }
+            }
+        ok(differ == 0, "%s W=%u: packet and wide-packet kernels, closest and any hit, the same records at 1, 2 and 3 "
+           "threads (%zu rays, chunks of %zu and %zu; %zu of %zu runs differ)", scene, widths[wi], n,
+           rs_packet_chunk(n, 2), rs_packet_chunk(n, 3), differ, runs);
+    }
+    free(one);
+    free(h);
+}
+
+/* rs_packet_chunk's contract: whole quanta (whole packets), at least one, and about
+   RS_CHUNKS_PER_THREAD chunks a thread (at most that many, plus one, a thread). */
+static void check_chunk_rule(void)
+{
+    size_t bad = 0, cases = 0;
+    const size_t ns[] = { 0, 1, 1023, 1024, 1025, 32767, 32768, 100000, 1048576, 1048577, 16777216, 1000000007 };
+    for (size_t i = 0; i < sizeof ns / sizeof *ns; i++)
+        for (unsigned t = 0; t <= 64; t += t < 4 ? 1 : 12) {
+            const size_t c = rs_packet_chunk(ns[i], t), tt = t > 1 ? t : 1;
+            const size_t chunks = (ns[i] + c - 1) / c;
+            bad += c % RS_CHUNK_QUANTUM != 0 || c < RS_CHUNK_QUANTUM ||
+                   chunks > (size_t)RS_CHUNKS_PER_THREAD * tt + 1 ||
+                   (c > RS_CHUNK_QUANTUM && (c - RS_CHUNK_QUANTUM) * RS_CHUNKS_PER_THREAD * tt >= ns[i]);
+            cases++;
+        }
+    ok(bad == 0, "rs_packet_chunk: whole %d-ray quanta, at most %d chunks a thread plus one, none longer than needed "
+       "(%zu of %zu cases wrong)", RS_CHUNK_QUANTUM, RS_CHUNKS_PER_THREAD, bad, cases);
+}
+
 static void check_scene(const char *arg, size_t nrandom, int res)
 {
     scene_data sd;
@@ -194,6 +251,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     exact_ref_classify(ref, &rr, rb.count, er);
     check_set(arg, "random", s, er, &rb);
     check_lengths(arg, s, &rb);
+    check_threads(arg, s, &rb);
     free(er);
     ray_buffer_free(&rb);
     if (sd.has_camera) {
@@ -223,6 +281,7 @@ int main(void)
     int fast = tu_fast();
     size_t n = fast ? 8000 : 100000;
     int res = fast ? 48 : 160;
+    check_chunk_rule();
     check_scene("proc:room", n, res);
     check_scene("proc:forest:30000", n, res);
     check_scene("proc:soup:5000", n, res);
