@@ -16,6 +16,7 @@ static int omp_get_thread_num(void) { return 0; }
 #endif
 
 #include "api.h"
+#include "chunks.h"
 
 /* Which all-hits walk runs: by stream filtering over the wide tree of a width (wide !=
    NULL, stream > 0: the wide kernel), one ray at a time over it (wide != NULL, stream 0:
@@ -75,8 +76,9 @@ static rs_status all_setup(const rs_scene *s, size_t n, unsigned flags, const rs
     return RS_OK;
 }
 
-/* Rays per chunk of the one-ray walks: the unit the threads take. */
-enum { ALL_CHUNK = 1024 };
+/* Rays per chunk of the one-ray walks: the unit the threads take, the packet kernels'
+   smallest chunk (chunks.h), as rs_trace_closest's for rays it transposes. */
+enum { ALL_CHUNK = RS_CHUNK_QUANTUM };
 
 /* The rays of a chunk the threads take: for the stream walk a stream, as rs_trace_closest
    splits a call (rs_stream_rays); else ALL_CHUNK. */
