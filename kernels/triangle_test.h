@@ -9,6 +9,25 @@
 
 #include "ray.h"
 
+/* The closest hit's tie rule (docs/robustness.md, "Ties"): a hit at t of primitive prim,
+   which the triangle test accepted against the segment's end tfar (so t <= tfar), replaces
+   the best hit so far, at tfar of primitive best (RS_INVALID while there is none), when
+   t < tfar, or when t == tfar and prim < best as unsigned integers. So a closest-hit record
+   is the nearest hit and, of hits at the same t, the one of the smallest primitive index,
+   in whatever order a kernel meets them: the records do not depend on the traversal order,
+   the kernel, the width, the streams or the threads. (Lanes of ints: the sign bit flipped
+   makes the signed comparison an unsigned one.) */
+static inline vmask closer_hit(vfloat t, vint prim, vfloat tfar, vint best)
+{
+    return (t < tfar) | ((prim ^ INT32_MIN) < (best ^ INT32_MIN));
+}
+
+/* closer_hit for one ray, where t may also exceed tfar (then 0). */
+static inline int closer_hit1(float t, int32_t prim, float tfar, int32_t best)
+{
+    return t < tfar || (t == tfar && (uint32_t)prim < (uint32_t)best);
+}
+
 /* a*b - c*d with the products exact and one rounding (double), then rounded to float.
    Used only when the float edge function is exactly zero. */
 static inline float edge_exact(float a, float b, float c, float d)

@@ -10,6 +10,8 @@
  *   - segment bounds: hits exactly at tnear (excluded) and tfar (included); secondary rays
  *     from hit points never re-hit their own triangle;
  *   - closest-hit and any-hit agree on hit/miss on closed meshes for every ray;
+ *   - ties: of coincident triangles, closest hit reports the smallest index (every kernel,
+ *     width, test, thread count), the scalar reference's record byte for byte;
  *   - bad input: NaN/Inf rays cost no box test at all (counters), bad vertices (NaN, Inf,
  *     near FLT_MAX) and indices are dropped and counted while the rest works. */
 #include <stdio.h>
@@ -313,6 +315,107 @@ static void secondary(void)
     }
 }
 
+/* The tie rule (docs/robustness.md, "Ties"): of triangles hit at the same t, closest hit
+   reports the smallest primitive index, whatever the kernel, width, test, stream size or
+   thread count. Every site is one triangle stored three times, exactly (the same vertices
+   in the same order, so every ray that hits one hits all three at the same t), at indices
+   scattered over the mesh so that the copies sit in one leaf or in several and are met in
+   any order; rays aim at random points of random sites from random directions. */
+static void ties(void)
+{
+    enum { SITES = 1500, COPIES = 3, TRIS = SITES * COPIES, N = 20000 };
+    float *p = malloc(9 * (size_t)TRIS * sizeof *p);
+    uint32_t *idx = malloc(3 * (size_t)TRIS * sizeof *idx), *site = malloc(TRIS * sizeof *site);
+    uint32_t *first = malloc(SITES * sizeof *first);
+    /* a random permutation of the triangle slots: site i's copies are slots perm[3i..3i+2] */
+    uint32_t *perm = malloc(TRIS * sizeof *perm);
+    for (uint32_t i = 0; i < TRIS; i++) perm[i] = i;
+    for (uint32_t i = TRIS - 1; i > 0; i--) {
+        float u[2];
+        hash_uniform2(11, i, 0, 0, u);
+        uint32_t j = (uint32_t)(u[0] * (float)(i + 1));
+        if (j > i) j = i;
+        uint32_t x = perm[i]; perm[i] = perm[j]; perm[j] = x;
+    }
+    float (*v)[9] = malloc(SITES * sizeof *v);
+    for (uint32_t i = 0; i < SITES; i++) {
+        float u[2], c[3];
+        hash_uniform2(12, i, 0, 0, u);
+        c[0] = 20 * u[0]; c[1] = 20 * u[1];
+        hash_uniform2(12, i, 1, 0, u);
+        c[2] = 20 * u[0];
+        for (int k = 0; k < 9; k++) {
+            hash_uniform2(13, i, (uint64_t)k, 0, u);
+            v[i][k] = c[k % 3] + u[0] - 0.5f;
+        }
+        first[i] = UINT32_MAX;
+        for (int c3 = 0; c3 < COPIES; c3++) {
+            const uint32_t tri = perm[COPIES * i + (uint32_t)c3];
+            memcpy(p + 9 * (size_t)tri, v[i], sizeof v[i]);
+            site[tri] = i;
+            if (tri < first[i]) first[i] = tri;
+        }
+    }
+    for (uint32_t i = 0; i < 3 * TRIS; i++) idx[i] = i;
+    rs_mesh m = { p, 3 * TRIS, idx, TRIS };
+    rs_scene *s = NULL;
+    ok(rs_scene_create(&m, NULL, &s) == RS_OK, "ties: a mesh of %d sites, each stored %d times", SITES, COPIES);
+    ray_buffer rb;
+    ray_buffer_alloc(&rb, N);
+    for (int i = 0; i < N; i++) {
+        float u[2], w[2], d[3];
+        hash_uniform2(14, (uint64_t)i, 0, 0, u);
+        const float *t = v[(uint32_t)(u[0] * SITES) % SITES];
+        hash_uniform2(14, (uint64_t)i, 1, 0, w);
+        if (w[0] + w[1] > 1) { w[0] = 1 - w[0]; w[1] = 1 - w[1]; }
+        float q[3];
+        for (int a = 0; a < 3; a++) q[a] = t[a] + w[0] * (t[3 + a] - t[a]) + w[1] * (t[6 + a] - t[a]);
+        hash_uniform2(15, (uint64_t)i, 0, 0, u);
+        d[2] = 1 - 2 * u[0]; /* uniform on the sphere */
+        const float rr0 = sqrtf(fmaxf(0.0f, 1 - d[2] * d[2])), phi = 6.2831853f * u[1];
+        d[0] = rr0 * cosf(phi); d[1] = rr0 * sinf(phi);
+        const float o[3] = { q[0] - 40 * d[0], q[1] - 40 * d[1], q[2] - 40 * d[2] };
+        ray_buffer_set(&rb, (size_t)i, o, d, 0.0f, INFINITY);
+    }
+    rs_rays rr = ray_buffer_view(&rb);
+    rs_hit *h = malloc(N * sizeof *h), *ref = malloc(N * sizeof *ref);
+    for (int isect = 0; isect < 2; isect++) {
+        rs_options o;
+        rs_options_default(&o);
+        o.kernel = RS_KERNEL_SCALAR;
+        o.isect = (rs_isect)isect;
+        rs_trace_closest(s, &rr, N, ref, &o);
+        size_t hits = 0;
+        for (int i = 0; i < N; i++) hits += ref[i].prim != RS_INVALID;
+        for (int k = 0; k < NKCONF; k++)
+            for (int cfg = 0; cfg < 3; cfg++) {
+                rs_options_default(&o);
+                o.kernel = kconfs[k].kernel;
+                o.width = kconfs[k].width;
+                o.single_below = kconfs[k].single_below;
+                o.isect = (rs_isect)isect;
+                o.threads = cfg == 0 ? 1 : 2;
+                o.stream_size = cfg == 2 ? 1000 : 0;
+                rs_trace_closest(s, &rr, N, h, &o);
+                size_t wrong = 0, other = 0;
+                for (int i = 0; i < N; i++) {
+                    if (h[i].prim == RS_INVALID) { other += ref[i].prim != RS_INVALID; continue; }
+                    wrong += h[i].prim != first[site[h[i].prim]];
+                    other += memcmp(&h[i], &ref[i], sizeof h[i]) != 0;
+                }
+                ok(hits > N / 2 && wrong == 0 && other == 0,
+                   "ties, %s %s, %d thread(s)%s: the smallest of the copies hit (%zu rays not), records as the scalar "
+                   "reference's, byte for byte (%zu not; %zu of %d rays hit)",
+                   kconfs[k].name, isect ? "mt" : "watertight", o.threads, cfg == 2 ? ", streams of 1,000" : "", wrong,
+                   other, hits, N);
+            }
+    }
+    free(h); free(ref);
+    ray_buffer_free(&rb);
+    rs_scene_destroy(s);
+    free(v); free(perm); free(first); free(site); free(idx); free(p);
+}
+
 static void invalid_cost(void)
 {
     scene_data sd;
@@ -364,6 +467,7 @@ int main(void)
     degenerate();
     bounds_and_scaling();
     secondary();
+    ties();
     invalid_cost();
     return tap_done();
 }

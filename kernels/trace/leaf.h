@@ -1,6 +1,9 @@
 /* One leaf against W rays, shared by the stream and packet kernels: each triangle of the
  * leaf is tested against the active lanes (one W-wide ray/triangle operation each), and
- * the closest hit so far (t, u, v, prim) and the lanes' tfar are updated in registers;
+ * the closest hit so far (t, u, v, prim) and the lanes' tfar are updated in registers by
+ * the tie rule (triangle_test.h: closer_hit; best.prim is RS_INVALID where the caller does
+ * not hold a lane's earlier hit in registers, and then resolves the tie when it stores the
+ * hit: ws_offer_hit);
  * for any-hit a hit lane's tfar becomes -inf, so it takes no further hit, and leaves the
  * leaf's remaining triangles (the leaf ends when every lane has its hit). */
 #ifndef RS_LEAF_H
@@ -42,10 +45,12 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
         RS_COUNT(st, tri_issued, RS_W);
         RS_COUNT(st, tri_active, active);
         if (!vany(h)) continue;
+        const vint pk = vspliti((int32_t)s->tri_prim[k]);
+        h = h & closer_hit(t, pk, *tf, best->prim); /* the tie rule (only where a lane hit) */
         best->t = vsel(h, t, best->t);
         best->u = vsel(h, u, best->u);
         best->v = vsel(h, v, best->v);
-        best->prim = vseli(h, vspliti((int32_t)s->tri_prim[k]), best->prim);
+        best->prim = vseli(h, pk, best->prim);
         *tf = vsel(h, any ? vsplat(-__builtin_inff()) : t, *tf);
         hitany = hitany | h;
         if (any) { /* a lane with its hit takes no other: the leaf is done when every lane is */

@@ -18,8 +18,8 @@ static inline int leaf_pairs(size_t n, uint32_t count, int mt)
    pairs are resolved in lane order against each ray's tfar so far, so that a ray with
    several pairs gets the record the one-triangle-at-a-time loop gives when its pairs are
    in that loop's order: the test's t, u, v do not depend on tfar, and a hit replaces the
-   ray's best one only when its t <= the best t so far (any hit keeps the first triangle
-   that hits, since it sets tfar to -inf). Triangles from the kernel's prefetches (the
+   ray's best one only where the tie rule puts it first (ws_offer_hit; any hit keeps the
+   first triangle that hits, since it sets tfar to -inf). Triangles from the kernel's prefetches (the
    leaf's structure-of-arrays block with lane permutes instead was slower, and so was
    holding a leaf's floats in registers: docs/performance.md). */
 static inline void pairs_op(stream_ws *w, const rs_scene *s, vint idx, vint tri, vint lc, int m, int any,
@@ -42,8 +42,9 @@ static inline void pairs_op(stream_ws *w, const rs_scene *s, vint idx, vint tri,
         const int l = __builtin_ctz(bits);
         bits &= bits - 1;
         const int32_t j = idx[l];
-        if (!(t[l] <= *ws_rec(w, j, REC_TFAR))) continue; /* a nearer triangle of this ray came first */
-        ws_set_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[tri[l]]);
+        /* dropped where a nearer triangle of this ray came first (or one at the same t of
+           a smaller primitive: the tie rule) */
+        ws_offer_hit(w, j, any, t[l], u[l], v[l], (int32_t)s->tri_prim[tri[l]]);
     }
 }
 
@@ -131,7 +132,7 @@ static void intersect_leaf(stream_ws *w, const rs_scene *s, uint32_t first, uint
         while (bits) {
             int l = __builtin_ctz(bits);
             bits &= bits - 1;
-            ws_set_hit(w, idx[l], any, best.t[l], best.u[l], best.v[l], best.prim[l]);
+            ws_offer_hit(w, idx[l], any, best.t[l], best.u[l], best.v[l], best.prim[l]);
         }
     }
 }

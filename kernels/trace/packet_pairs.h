@@ -68,11 +68,10 @@ static inline vfloat packet_pick(const void *first, size_t stride, vint j)
    they share (packet_axes), as pairs: each ray with each triangle, ray by ray in packet
    order and each ray's triangles in leaf order, W pairs per operation. An operation
    tests its pairs against the tfar the operations before it left, and resolves its hits
-   in lane order against each ray's tfar so far, taking a hit when its t <= that tfar
-   (the test's t, u, v do not depend on tfar): so every ray gets the record the
-   triangle-by-triangle loop gives it
-   (leaf_intersect_perm: a later triangle at an equal t replaces the earlier one; any hit
-   keeps the first, as its tfar becomes -inf). tf[g], best[g] as there. */
+   in lane order against each ray's tfar so far by the tie rule (triangle_test.h; the
+   test's t, u, v do not depend on tfar): so every ray gets the record the
+   triangle-by-triangle loop gives it (leaf_intersect_perm; any hit keeps the first, as
+   its tfar becomes -inf). tf[g], best[g] as there. */
 static void packet_leaf_pairs(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, const unsigned *bits,
                               const int perm[3], int any, rs_stats *st, vfloat *tf, leaf_best *best)
 {
@@ -121,11 +120,14 @@ static void packet_leaf_pairs(const rs_scene *s, uint32_t first, uint32_t count,
         for (; hit; hit &= hit - 1) {
             const int l = __builtin_ctz(hit);
             const unsigned g = (unsigned)VLANE(j, l) / RS_W, i = (unsigned)VLANE(j, l) % RS_W;
-            if (!(VLANE(t, l) <= VLANE(tf[g], i))) continue; /* a nearer triangle of this ray came first */
+            const int32_t prim = (int32_t)s->tri_prim[first + (uint32_t)VLANE(k, l)];
+            /* dropped where a nearer triangle of this ray came first (or one at the same t
+               of a smaller primitive: the tie rule, triangle_test.h) */
+            if (!closer_hit1(VLANE(t, l), prim, VLANE(tf[g], i), VLANE(best[g].prim, i))) continue;
             VLANE(best[g].t, i) = VLANE(t, l);
             VLANE(best[g].u, i) = VLANE(u, l);
             VLANE(best[g].v, i) = VLANE(vv, l);
-            VLANE(best[g].prim, i) = (int32_t)s->tri_prim[first + (uint32_t)VLANE(k, l)];
+            VLANE(best[g].prim, i) = prim;
             VLANE(tf[g], i) = any ? -__builtin_inff() : VLANE(t, l);
         }
     }

@@ -48,7 +48,8 @@ static void trace_one(const rs_scene *s, const rs_rays *rays, size_t i, rs_hit *
                 float t = 0.0f, u = 0.0f, v = 0.0f, p[9];
                 rs_tri_load(s, n->index, n->count, k - n->index, p);
                 RS_COUNT(st, tri_ops, 1); RS_COUNT(st, tri_issued, 1); RS_COUNT(st, tri_active, 1);
-                if (isect(&r, tfar, p, mt, &t, &u, &v)) {
+                if (isect(&r, tfar, p, mt, &t, &u, &v) &&
+                    closer_hit(t, (int32_t)s->tri_prim[k], tfar, (int32_t)best)) { /* the tie rule */
                     tfar = t; hu = u; hv = v;
                     best = s->tri_prim[k];
                     if (any) goto done;

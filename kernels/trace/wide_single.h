@@ -93,17 +93,19 @@ static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int 
         RS_COUNT(st, tri_active, m);
         unsigned bits = vmovemask(h);
         if (!bits) continue;
-        /* the nearest lane; at equal t the later triangle, as the one-triangle-at-a-time
-           loops do (each accepts t <= tfar) */
+        /* the first lane by the tie rule (triangle_test.h), then against the best so far */
         int l = -1;
+        int32_t pl = 0;
         while (bits) {
             int i = __builtin_ctz(bits);
             bits &= bits - 1;
-            if (l < 0 || t[i] <= t[l]) l = i;
+            const int32_t pi = (int32_t)s->tri_prim[leaf.child + b + (uint32_t)i];
+            if (l < 0 || closer_hit1(t[i], pi, t[l], pl)) { l = i; pl = pi; }
         }
+        if (!closer_hit1(t[l], pl, *tfar, *bp)) continue;
         *tfar = any ? -__builtin_inff() : t[l];
         *bt = t[l]; *bu = u[l]; *bv = v[l];
-        *bp = (int32_t)s->tri_prim[leaf.child + b + (uint32_t)l];
+        *bp = pl;
         found = 1;
         if (any) return 1;
     }
@@ -167,7 +169,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
         if (sp == 0) break;
         cur = stack[--sp].ref;
     }
-    if (found) ws_set_hit(w, j, any, bt, bu, bv, bp);
+    if (found) ws_offer_hit(w, j, any, bt, bu, bv, bp); /* a tie with the stream phase's hit: the tie rule */
 }
 
 #endif /* RS_TRACE_WIDE_SINGLE_H */

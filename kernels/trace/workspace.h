@@ -173,6 +173,16 @@ static inline void ws_set_hit(stream_ws *w, int32_t j, int any, float t, float u
     w->prim[j] = prim;
 }
 
+/* Ray j's hit (scaled t, u, v, primitive) from a test against the ray's tfar of that
+   moment: stored (ws_set_hit) where the tie rule (triangle_test.h) puts it before the
+   ray's best hit so far, which the test's lanes did not hold (a nearer hit from an earlier
+   pair of a batch, or one at the same t of a smaller primitive); else dropped. */
+static inline void ws_offer_hit(stream_ws *w, int32_t j, int any, float t, float u, float v,
+                                int32_t prim)
+{
+    if (closer_hit1(t, prim, *ws_rec(w, j, REC_TFAR), w->prim[j])) ws_set_hit(w, j, any, t, u, v, prim);
+}
+
 /* The leaf test's data of rays idx (one per lane) into *r: origin and tnear, and the
    shear constants and axes (watertight) or the direction (Moller-Trumbore; mt); returns
    their tfar. Fields the chosen test does not read are zero. */
