@@ -49,7 +49,7 @@ CXXFLAGS := -std=c++17 $(WARN) $(BASEFLAGS) $(DEPFLAGS) -Iinclude -Idriver
 LDLIBS   := -lembree3 -ltinygltf -ltinyobjloader -lOpenImageIO -lOpenImageIO_Util -lstdc++ -lm -fopenmp $(SAN)
 LDLIBS_CLI := -lembree3 -ltinygltf -ltinyobjloader -lstdc++ -lm -ldl -fopenmp $(SAN)
 
-LIB_SRC    := kernels/api.c kernels/api_all.c kernels/big_alloc.c kernels/scene.c kernels/scene_trees.c kernels/bvh/build.c kernels/bvh/occlusion.c kernels/bvh/wide.c
+LIB_SRC    := kernels/api.c kernels/api_all.c kernels/big_alloc.c kernels/share.c kernels/scene.c kernels/scene_trees.c kernels/bvh/build.c kernels/bvh/occlusion.c kernels/bvh/wide.c
 # Width-generic kernel sources, each compiled once per width into suffixed symbols
 # (rs_wide_closest_w16 ...) and once more per width with the counters (..._w16s, see
 # kernels/stats.h); the list of kernels and widths is RS_KERNEL_LIST in kernels/kernels.h.

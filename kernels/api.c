@@ -10,10 +10,12 @@
 #include <omp.h>
 #else
 static int omp_get_thread_num(void) { return 0; }
+static int omp_get_num_threads(void) { return 1; }
 #endif
 
 #include "api.h"
 #include "chunks.h"
+#include "share.h"
 
 void rs_options_default(rs_options *opt)
 {
@@ -125,7 +127,7 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     /* only ties between triangles can depend on the streams (rs_stream_rays) */
     const size_t max_stream = o.stream_size ? o.stream_size : s->info.stream_size;
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, rs_stream_rays(n, max_stream, o.threads),
-                         o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL };
+                         o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL, NULL };
     /* the kernel's tree, built now if this is its first call (scene_trees.c) */
     if (s->tri_count > 0) {
         if (rs_kernel_is_wide(o.kernel)) {
@@ -148,6 +150,10 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     float *buf;
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
+    /* several threads on the wide kernel's closest hit: a thread out of streams takes over
+       part of another's (share.h); the streams' buffers stay until the team ends */
+    rs_share share;
+    if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && !any) cfg.share = &share;
     if (!parallel && src->soa) {
         fn(s, src->soa, 0, n, hits, &cfg, o.stats);
     } else { /* the chunks over the threads (one thread: in order, on the calling thread) */
@@ -156,14 +162,20 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
             rs_stats local;
             memset(&local, 0, sizeof local);
             float *mine = buf ? buf + (size_t)omp_get_thread_num() * chunk * RS_SOURCE_FLOATS_PER_RAY : NULL;
-#pragma omp for schedule(dynamic, 1)
+            if (cfg.share) {
+#pragma omp single
+                rs_share_init(cfg.share, omp_get_num_threads()); /* the team as it is */
+            }
+#pragma omp for schedule(dynamic, 1) nowait
             for (long c = 0; c < nchunks; c++) {
                 size_t b = (size_t)c * chunk, e = b + chunk < n ? b + chunk : n;
                 run_chunk(fn, s, src, b, e, hits, &cfg, o.stats ? &local : NULL, mine);
             }
+            if (cfg.share) rs_share_help(cfg.share, o.stats ? &local : NULL);
             if (o.stats) add_stats(o.stats, &local);
         }
     }
+    if (cfg.share) rs_share_free(cfg.share);
     free(buf);
     return RS_OK;
 }

@@ -34,6 +34,7 @@ typedef struct rs_trace_cfg {
     size_t single_below;    /* wide kernel: substreams smaller than this go one ray at a time */
     const rs_node *nodes;   /* binary kernels: the binary tree (NULL: no triangle) */
     const rs_wbvh *wide;    /* wide kernels: the tree of arity W */
+    struct rs_share *share; /* the call's work sharing between threads (share.h), or NULL */
 } rs_trace_cfg;
 
 /* Every kernel entry point: traces rays [begin, end), writing hits[begin, end); st is

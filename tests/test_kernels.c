@@ -10,7 +10,8 @@
  * reference calls ambiguous (at an edge, where traversal order may decide). Any-hit must
  * agree with closest-hit on hit/miss for every ray. The packet kernels give the same
  * records, byte for byte, at 1, 2 and 3 threads on the procedural scenes (their chunks,
- * kernels/chunks.h, are whole packets). */
+ * kernels/chunks.h, are whole packets); closest hit gives the scalar reference's records,
+ * byte for byte, in every kernel, width, thread count and stream size (the tie rule). */
 #include <stdio.h>
 #include <math.h>
 #include <stdlib.h>
@@ -217,6 +218,42 @@ static void check_threads(const char *scene, const rs_scene *s, const ray_buffer
     free(h);
 }
 
+/* Closest hit's records depend on nothing but the rays and the scene (the tie rule,
+   kernels/triangle_test.h): every kernel at every width, at 1, 2 and 3 threads, with the
+   scene's streams and with streams of 1,000 rays (where the wide kernel's threads hand
+   each other parts of their streams, kernels/share.h), gives the scalar reference's
+   records byte for byte. */
+static void check_closest_everywhere(const char *scene, const rs_scene *s, const ray_buffer *rb)
+{
+    rs_rays rays = ray_buffer_view(rb);
+    const size_t n = rb->count < 50000 ? rb->count : 50000;
+    rs_hit *ref = malloc(n * sizeof *ref), *h = malloc(n * sizeof *h);
+    rs_options o;
+    rs_options_default(&o);
+    o.kernel = RS_KERNEL_SCALAR;
+    rs_trace_closest(s, &rays, n, ref, &o);
+    const rs_kernel kinds[4] = { RS_KERNEL_STREAM, RS_KERNEL_WIDE, RS_KERNEL_PACKET, RS_KERNEL_WIDE_PACKET };
+    size_t differ = 0, runs = 0;
+    for (int wi = 0; wi < 3; wi++)
+        for (int k = 0; k < 4; k++)
+            for (unsigned t = 1; t <= 3; t++)
+                for (int small = 0; small < 2; small++) {
+                    rs_options_default(&o);
+                    o.kernel = kinds[k];
+                    o.width = widths[wi];
+                    o.threads = t;
+                    o.stream_size = small ? 1000 : 0;
+                    rs_trace_closest(s, &rays, n, h, &o);
+                    differ += memcmp(ref, h, n * sizeof *h) != 0;
+                    runs++;
+                }
+    ok(differ == 0, "%s: closest hit, every kernel and width at 1, 2 and 3 threads, the scene's streams and streams "
+       "of 1,000: the scalar reference's records, byte for byte (%zu rays; %zu of %zu runs differ)", scene, n, differ,
+       runs);
+    free(ref);
+    free(h);
+}
+
 /* rs_packet_chunk's contract: whole quanta (whole packets), at least one, and about
    RS_CHUNKS_PER_THREAD chunks a thread (at most that many, plus one, a thread). */
 static void check_chunk_rule(void)
@@ -252,6 +289,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     check_set(arg, "random", s, er, &rb);
     check_lengths(arg, s, &rb);
     if (strncmp(arg, "proc:", 5) == 0) check_threads(arg, s, &rb); /* a property of the chunks, not the scene */
+    check_closest_everywhere(arg, s, &rb);
     free(er);
     ray_buffer_free(&rb);
     if (sd.has_camera) {

@@ -10,6 +10,7 @@
 #define RS_TRACE_STREAMS_H
 
 #include "leaf_stage.h"
+#include "share.h"
 #include "setup.h"
 #include "workspace.h"
 #include "write_hits.h"
@@ -29,6 +30,17 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
     if (ss > end - begin) ss = end - begin;
     stream_ws w;
     int ok = ss > 0 && ws_init(&w, ss) == 0;
+    if (ok && cfg->share) { /* a pool the call's threads used before (warm), if one is kept */
+        size_t cap;
+        int32_t *p = rs_share_take_pool(cfg->share, &cap, 1);
+        if (p && cap >= w.pool_cap) {
+            free(w.pool); /* never touched */
+            w.pool = p;
+            w.pool_cap = cap;
+        } else {
+            rs_share_put_pool(cfg->share, p, cap);
+        }
+    }
     size_t b = begin;
     while (ok && b < end) {
         size_t n = end - b < ss ? end - b : ss;
@@ -36,7 +48,14 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
         RS_COUNT(st, rays, n);
         b += n;
     }
-    if (ss > 0) ws_free(&w);
+    if (ss > 0) {
+        /* with the call's share, the pool (warm) is kept for a gift's substreams */
+        if (cfg->share) {
+            rs_share_put_pool(cfg->share, w.pool, w.pool_cap);
+            w.pool = NULL;
+        }
+        ws_free(&w);
+    }
     if (b < end) {
         if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
         else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);

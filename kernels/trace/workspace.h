@@ -11,6 +11,7 @@
 #ifndef RS_TRACE_WORKSPACE_H
 #define RS_TRACE_WORKSPACE_H
 
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -72,6 +73,9 @@ typedef struct stream_ws {
                         its records may not) */
     size_t finished; /* any-hit: rays that have found their hit so far (they stay in the
                         substreams still pending, and a kernel may drop them) */
+    atomic_int *gifts_out; /* with the call's share (kernels/share.h): gifts walking rays of
+                              this workspace, whose records stay here; the stream's hits are
+                              written back once none is left. NULL: none can be made */
 } stream_ws;
 
 /* the block's regions and 4 pool entries per ray (and the any-hit bit, an eighth of a byte) */
@@ -82,6 +86,7 @@ static int ws_init(stream_ws *w, size_t cap)
 {
     const size_t stride = cap + RS_W;
     w->cap = cap;
+    w->gifts_out = NULL;
     w->block = malloc((WS_DONE * stride + stride / 32 + 1) * sizeof(float));
     w->pool_cap = 4 * stride;
     w->pool = malloc(w->pool_cap * sizeof(int32_t));
