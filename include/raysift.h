@@ -216,7 +216,8 @@ RS_API void rs_options_default(rs_options *opt);
 
 /* Closest hit for each of n rays (n may be 0 or any size): writes hits[0..n-1].
    A hit record gives the nearest t among tnear < t <= tfar; of triangles hit at the same t,
-   the one of the smallest primitive index (whatever the kernel, width, streams or threads). Invalid rays and misses write the miss record. Thread-safe.
+   the one of the smallest primitive index, so the records do not depend on the kernel,
+   width, streams or threads. Invalid rays and misses write the miss record. Thread-safe.
    Returns RS_ERR_ARGUMENT (writing nothing) if scene, rays, a ray array or hits is NULL,
    or if the options name an unknown kernel, test or width. The first call of a kernel may
    build its tree (rs_scene_prepare); a wide kernel whose tree cannot be built (memory) runs

@@ -124,7 +124,8 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     const kernel_set *ks;
     rs_status status = resolve(opt, &o, &ks);
     if (status != RS_OK) return status;
-    /* only ties between triangles can depend on the streams (rs_stream_rays) */
+    /* only an any-hit record (which triangle is found first) can depend on the streams
+       (rs_stream_rays): closest hit goes by the tie rule (triangle_test.h) */
     const size_t max_stream = o.stream_size ? o.stream_size : s->info.stream_size;
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, rs_stream_rays(n, max_stream, o.threads),
                          o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL, NULL };
