@@ -151,6 +151,31 @@ int main(void)
         rc = tu_run(err, sizeof err, "ulimit -v 600000; %s info proc:forest:20000000", tu_raysift());
         ok(rc == 2 && strstr(err, "out of memory") && count_lines(err) == 1,
            "a scene too large for the memory (600 MB limit): one-line 'out of memory', exit 2 (%.80s)", err);
+        /* a stream workspace that cannot be had under a memory limit: the wide kernel runs
+           shorter streams, or the reference kernel on the binary tree, and gives the same
+           records; or the command refuses with exit 2. (It once wrote every ray as a miss:
+           at 200 MB on this VM.) */
+        char fr[4096], fref[4096], flim[4096];
+        snprintf(fr, sizeof fr, "%s", tu_path("oom.rays"));
+        snprintf(fref, sizeof fref, "%s", tu_path("oom_ref.hits"));
+        snprintf(flim, sizeof flim, "%s", tu_path("oom_lim.hits"));
+        rc = tu_run(err, sizeof err, "%s rays --scene proc:forest:174000 --kind random --count 500000 --out '%s' && "
+                    "%s trace --scene proc:forest:174000 --rays '%s' --out '%s' --threads 1 --quiet", tu_raysift(), fr,
+                    tu_raysift(), fr, fref);
+        size_t same = 0, refused = 0, wrong = 0;
+        const int limits[] = { 400000, 300000, 250000, 200000, 150000, 100000 };
+        for (int i = 0; rc == 0 && i < 6; i++) {
+            remove(flim);
+            int r = tu_run(err, sizeof err, "ulimit -v %d; %s trace --scene proc:forest:174000 --rays '%s' --out '%s' "
+                           "--threads 1 --stream-size 1000000 --quiet && cmp -s '%s' '%s'",
+                           limits[i], tu_raysift(), fr, flim, fref, flim);
+            if (r == 0) same++;
+            else if (r == 2 && !tu_exists(flim)) refused++;
+            else wrong++;
+        }
+        ok(rc == 0 && wrong == 0,
+           "memory limits of 100-400 MB on a trace of 500,000 rays in one stream: the same records (%zu), or exit 2 "
+           "and no output (%zu), never other records (%zu)", same, refused, wrong);
     }
     ray_buffer_free(&rb);
     return tap_done();

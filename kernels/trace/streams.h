@@ -20,8 +20,9 @@
 typedef int (*stream_trace_fn)(stream_ws *w, const rs_scene *s, const rs_rays *rays, size_t b,
                                size_t n, rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st);
 
-/* Runs the streams of [begin, end); on allocation failure falls back to the scalar
-   reference kernel for the rest (same answers, no crash). */
+/* Runs the streams of [begin, end). Without memory for a workspace of the stream size,
+   streams of a quarter, a sixteenth... down to 256 rays; where even that fails, the scalar
+   reference kernel on the binary tree does the rest (the same answers, no crash). */
 static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
                         rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st,
                         stream_trace_fn trace_stream)
@@ -30,6 +31,11 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
     if (ss > end - begin) ss = end - begin;
     stream_ws w;
     int ok = ss > 0 && ws_init(&w, ss) == 0;
+    while (!ok && ss > 256) {
+        ws_free(&w);
+        ss = ss / 4 > 256 ? ss / 4 : 256;
+        ok = ws_init(&w, ss) == 0;
+    }
     if (ok && cfg->share) { /* a pool the call's threads used before (warm), if one is kept */
         size_t cap;
         int32_t *p = rs_share_take_pool(cfg->share, &cap, 1);
@@ -57,8 +63,10 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
         ws_free(&w);
     }
     if (b < end) {
-        if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
-        else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
+        rs_trace_cfg ref = *cfg; /* the wide kernel's call holds no binary tree */
+        if (!ref.nodes) ref.nodes = rs_scene_binary(s);
+        if (any) rs_scalar_any_w1(s, rays, b, end, hits, &ref, NULL);
+        else rs_scalar_closest_w1(s, rays, b, end, hits, &ref, NULL);
     }
 }
 
