@@ -152,9 +152,11 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
     /* several threads on the wide kernel's closest hit: a thread out of streams takes over
-       part of another's (share.h); the streams' buffers stay until the team ends */
+       part of another's (share.h); the streams' buffers stay until the team ends. Not
+       with counters: a gift's substreams are split where the timing decides, and the
+       counters of a call are a function of its rays and options (as its records are) */
     rs_share share;
-    if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && !any) cfg.share = &share;
+    if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && !any && !o.stats) cfg.share = &share;
     if (!parallel && src->soa) {
         fn(s, src->soa, 0, n, hits, &cfg, o.stats);
     } else { /* the chunks over the threads (one thread: in order, on the calling thread) */

@@ -1,6 +1,7 @@
 /* Work sharing inside one trace call (share.h). */
 #define _POSIX_C_SOURCE 200809L
 #include <sched.h>
+#include <time.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,30 +46,45 @@ void rs_share_post(rs_share *sh, rs_gift *g)
     atomic_store_explicit(&sh->giving, 0, memory_order_release);
 }
 
+/* A waiter's turn: spins (pause) for the first turns, then gives its core away, then
+   sleeps 20 us a turn, so that a waiter never takes a core from a walker that shares it
+   (more threads than cores, or two threads placed on one core) for long. */
 static inline void relax(unsigned spins)
 {
-    if (spins < 256) {
+    if (spins < 1024) {
 #if defined(__x86_64__) || defined(__i386__)
         __builtin_ia32_pause();
 #endif
+    } else if (spins < 2048) {
+        sched_yield();
     } else {
-        sched_yield(); /* more threads than cores: let the givers run */
+        const struct timespec ts = { 0, 20000 };
+        nanosleep(&ts, NULL);
     }
+}
+
+/* Takes the posted gift, if there is one, and runs it: 1 if it ran one. (Its giver took
+   the taker off idle, so the taker counts itself idle again afterwards.) The box is read
+   before it is taken: a waiter that wrote the share's line at every turn would take it
+   from the walkers, which read it between node visits (the first cut, exchanging at every
+   turn, had runs at a third of the speed: docs/performance.md, session 24). */
+static int run_posted(rs_share *sh, rs_stats *st)
+{
+    if (atomic_load_explicit(&sh->box, memory_order_relaxed) == NULL) return 0;
+    rs_gift *g = atomic_exchange_explicit(&sh->box, NULL, memory_order_acquire);
+    if (!g) return 0;
+    g->run(g, st);
+    atomic_fetch_add_explicit(&sh->idle, 1, memory_order_acq_rel);
+    return 1;
 }
 
 void rs_share_help(rs_share *sh, rs_stats *st)
 {
     atomic_fetch_add_explicit(&sh->idle, 1, memory_order_acq_rel);
     for (unsigned spins = 0;; spins++) {
-        rs_gift *g = atomic_exchange_explicit(&sh->box, NULL, memory_order_acquire);
-        if (g) {
-            g->run(g, st);
-            atomic_fetch_add_explicit(&sh->idle, 1, memory_order_acq_rel);
-            spins = 0;
-            continue;
-        }
-        if (atomic_load_explicit(&sh->idle, memory_order_acquire) == sh->threads) return;
-        relax(spins);
+        if (run_posted(sh, st)) spins = 0;
+        else if (atomic_load_explicit(&sh->idle, memory_order_acquire) == sh->threads) return;
+        else relax(spins);
     }
 }
 
@@ -76,16 +92,9 @@ void rs_share_wait(rs_share *sh, atomic_int *pending, rs_stats *st)
 {
     if (atomic_load_explicit(pending, memory_order_acquire) == 0) return;
     atomic_fetch_add_explicit(&sh->idle, 1, memory_order_acq_rel);
-    for (unsigned spins = 0; atomic_load_explicit(pending, memory_order_acquire) > 0; spins++) {
-        rs_gift *g = atomic_exchange_explicit(&sh->box, NULL, memory_order_acquire);
-        if (g) {
-            g->run(g, st);
-            atomic_fetch_add_explicit(&sh->idle, 1, memory_order_acq_rel);
-            spins = 0;
-            continue;
-        }
-        relax(spins);
-    }
+    for (unsigned spins = 0; atomic_load_explicit(pending, memory_order_acquire) > 0; spins++)
+        if (run_posted(sh, st)) spins = 0;
+        else relax(spins);
     /* busy again (writing the stream's hits back); no gift is outstanding for it, so the
        others cannot all have been waiting with a gift of its still to come */
     atomic_fetch_sub_explicit(&sh->idle, 1, memory_order_acq_rel);

@@ -2,11 +2,12 @@
  * gift, and a thread still walking a stream gives away part of it (docs/design.md,
  * "Threads"). A stream kernel's walk checks rs_share_wanted between node visits (one
  * relaxed load of a line nobody writes until a thread runs out of work: no counter or lock
- * on the hot path) and, when someone waits, hands over the rays of its pending visits
- * above an index as a gift (kernels/trace/gift.h): its own workspace, visits and
- * write-back, so no ray is ever in two threads' hands. Without it a 2-thread call of two
- * equal streams waited 8-10 % of its time for the slower core (docs/performance.md,
- * session 23).
+ * on the hot path) and, when someone waits, hands over the rays of its pending visits at
+ * or above an index as a gift (kernels/trace/wide.c: make_gift) with visits of its own,
+ * so no ray is ever in two threads' hands; the rays' records stay in the giver's
+ * workspace, and the giver writes the stream's hits back once its gifts are done
+ * (rs_share_wait). Without it a 2-thread call of two equal streams waited 8-10 % of its
+ * time for the slower core (docs/performance.md, sessions 23 and 24).
  *
  * Protocol (C11 atomics): idle counts the team's threads that wait and hold no gift;
  * a giver takes the right to give (giving 0 -> 1), posts one gift into the empty box and
