@@ -32,13 +32,15 @@ struct rs_gift {
 #define RS_SHARE_SLOTS 64
 
 typedef struct rs_share {
-    _Alignas(64) atomic_int idle; /* threads waiting for work (a cache line of its own: every
-                                     walk reads it between visits) */
+    /* one cache line, which every walk reads between visits and which is written only
+       when a thread runs out of work or a gift is made */
+    _Alignas(64) atomic_int idle; /* threads waiting for work */
     atomic_int giving;      /* 1 while a thread prepares a gift */
     _Atomic(rs_gift *) box; /* a gift posted and not yet taken */
     int threads;            /* the team's size */
-    _Atomic(int32_t *) spare[RS_SHARE_SLOTS]; /* buffers kept, slot i by thread i
-                                                 (rs_share_take_pool) */
+    /* from the next line on (each thread writes its slot at the end of each stream) */
+    _Alignas(64) _Atomic(int32_t *) spare[RS_SHARE_SLOTS]; /* buffers kept, slot i by thread i
+                                                              (rs_share_take_pool) */
 } rs_share;
 
 /* An empty share for a team of threads. */
