@@ -125,7 +125,9 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     rs_status status = resolve(opt, &o, &ks);
     if (status != RS_OK) return status;
     /* only an any-hit record (which triangle is found first) can depend on the streams
-       (rs_stream_rays): closest hit goes by the tie rule (triangle_test.h) */
+       (rs_stream_rays), and only where a kernel's visit order depends on the rays it
+       travels with (the binary stream kernel, the wide kernel's single-ray phase): closest
+       hit goes by the tie rule (triangle_test.h) */
     const size_t max_stream = o.stream_size ? o.stream_size : s->info.stream_size;
     rs_trace_cfg cfg = { (int)o.isect, o.robust_bounds != 0, rs_stream_rays(n, max_stream, o.threads),
                          o.single_below ? o.single_below : RS_SINGLE_BELOW_DEFAULT, NULL, NULL, NULL };
@@ -151,12 +153,17 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     float *buf;
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
-    /* several threads on the wide kernel's closest hit: a thread out of streams takes over
-       part of another's (share.h); the streams' buffers stay until the team ends. Not
-       with counters: a gift's substreams are split where the timing decides, and the
-       counters of a call are a function of its rays and options (as its records are) */
+    /* several threads on the wide kernel, with few streams a thread: a thread out of
+       streams takes over part of another's (share.h); the streams' buffers stay until the
+       team ends. Any hit only without the single-ray phase: a ray's any-hit record is the
+       first hit in the order it meets its visits, which a gift keeps, but a substream that
+       a gift shortened would go one ray at a time (nearest first) sooner. Not with
+       counters: a gift's substreams are split where the timing decides, and the counters
+       of a call are a function of its rays and options (as its records are) */
     rs_share share;
-    if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && !any && !o.stats) cfg.share = &share;
+    if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && (!any || cfg.single_below <= 1) && !o.stats &&
+        nchunks <= (long)o.threads * RS_SHARE_STREAMS_PER_THREAD)
+        cfg.share = &share;
     if (!parallel && src->soa) {
         fn(s, src->soa, 0, n, hits, &cfg, o.stats);
     } else { /* the chunks over the threads (one thread: in order, on the calling thread) */

@@ -220,9 +220,10 @@ static void check_threads(const char *scene, const rs_scene *s, const ray_buffer
 
 /* Closest hit's records depend on nothing but the rays and the scene (the tie rule,
    kernels/triangle_test.h): every kernel at every width, at 1, 2 and 3 threads, with the
-   scene's streams and with streams of 1,000 rays (where the wide kernel's threads hand
-   each other parts of their streams, kernels/share.h), gives the scalar reference's
-   records byte for byte. */
+   scene's streams and with streams of 1,000 rays, gives the scalar reference's records
+   byte for byte. Where a call has at most RS_SHARE_STREAMS_PER_THREAD streams a thread
+   (the scene's streams here; 1,000-ray streams in the fast suite), the wide kernel's
+   threads hand each other parts of their streams (kernels/share.h). */
 static void check_closest_everywhere(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
     rs_rays rays = ray_buffer_view(rb);
@@ -250,6 +251,41 @@ static void check_closest_everywhere(const char *scene, const rs_scene *s, const
     ok(differ == 0, "%s: closest hit, every kernel and width at 1, 2 and 3 threads, the scene's streams and streams "
        "of 1,000: the scalar reference's records, byte for byte (%zu rays; %zu of %zu runs differ)", scene, n, differ,
        runs);
+    free(ref);
+    free(h);
+}
+
+/* The wide kernel's any-hit records depend on the rays and the scene alone (with the
+   default single_below: no single-ray phase, whose nearest-first order would depend on the
+   substreams): a ray meets its visits in slot order whatever rays travel with it, and a
+   gift (kernels/share.h) keeps that order. At every width, 1, 2 and 3 threads, the scene's
+   streams and streams of 1,000 rays (gifts made as in check_closest_everywhere; a gift
+   that changed a ray's order failed this check on every test scene): the 1-thread records
+   of the scene's streams, byte for byte. */
+static void check_any_everywhere(const char *scene, const rs_scene *s, const ray_buffer *rb)
+{
+    rs_rays rays = ray_buffer_view(rb);
+    const size_t n = rb->count < 50000 ? rb->count : 50000;
+    rs_hit *ref = malloc(n * sizeof *ref), *h = malloc(n * sizeof *h);
+    size_t differ = 0, runs = 0;
+    for (int wi = 0; wi < 3; wi++) {
+        rs_options o;
+        rs_options_default(&o);
+        o.kernel = RS_KERNEL_WIDE;
+        o.width = widths[wi];
+        o.threads = 1;
+        rs_trace_any(s, &rays, n, ref, &o);
+        for (unsigned t = 1; t <= 3; t++)
+            for (int small = 0; small < 2; small++) {
+                o.threads = t;
+                o.stream_size = small ? 1000 : 0;
+                rs_trace_any(s, &rays, n, h, &o);
+                differ += memcmp(ref, h, n * sizeof *h) != 0;
+                runs++;
+            }
+    }
+    ok(differ == 0, "%s: wide kernel's any hit at every width, 1, 2 and 3 threads, the scene's streams and streams of "
+       "1,000: the same records, byte for byte (%zu rays; %zu of %zu runs differ)", scene, n, differ, runs);
     free(ref);
     free(h);
 }
@@ -290,6 +326,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     check_lengths(arg, s, &rb);
     if (strncmp(arg, "proc:", 5) == 0) check_threads(arg, s, &rb); /* a property of the chunks, not the scene */
     check_closest_everywhere(arg, s, &rb);
+    check_any_everywhere(arg, s, &rb);
     free(er);
     ray_buffer_free(&rb);
     if (sd.has_camera) {

@@ -107,20 +107,20 @@ static void drain(stream_ws *w, const visit *stack, size_t sp, const rs_scene *s
 }
 
 static int give(stream_ws *w, visit *stack, size_t sp, size_t b, size_t n, const rs_scene *s,
-                const rs_trace_cfg *cfg, rs_hit *hits);
+                const rs_trace_cfg *cfg, int any, rs_hit *hits);
 
 /* Walks the pending visits stack[0..sp) of the stream [b, b+n) held by w to the end; the
-   stack has room for a walk from the root. Where gifts can be made (w->gifts_out: closest
-   hit with the call's share), gives part of them to a thread that waits (give). */
+   stack has room for a walk from the root. Where gifts can be made (w->gifts_out: the
+   call's share), gives part of them to a thread that waits (give). */
 static void walk(stream_ws *w, visit *stack, size_t sp, size_t b, size_t n, const rs_scene *s,
                  const rs_trace_cfg *cfg, int any, rs_hit *hits, rs_stats *st)
 {
     const int robust = cfg->robust, mt = cfg->isect == RS_ISECT_MOLLER_TRUMBORE;
     const rs_wbvh *t = cfg->wide;
     const size_t single_below = cfg->single_below;
-    int offer = w->gifts_out != NULL; /* closest hit only: an any-hit record is the first hit found */
+    int offer = w->gifts_out != NULL; /* where the call shares (api.c) */
     while (sp > 0) {
-        if (offer && rs_share_wanted(cfg->share)) offer = give(w, stack, sp, b, n, s, cfg, hits);
+        if (offer && rs_share_wanted(cfg->share)) offer = give(w, stack, sp, b, n, s, cfg, any, hits);
         visit v = stack[--sp];
         if (v.len == 0) continue; /* every ray of it given away */
         if (sp > 0) prefetch_ref(s, t, stack[sp - 1].ref); /* the visit after this one */
@@ -229,12 +229,13 @@ typedef struct wide_gift {
     const rs_scene *s;
     const rs_trace_cfg *cfg;
     rs_hit *hits;
+    int any;
 } wide_gift;
 
 static void run_gift(rs_gift *gift, rs_stats *st)
 {
     wide_gift *g = (wide_gift *)gift;
-    walk(&g->w, g->stack, g->sp, g->b, g->n, g->s, g->cfg, 0, g->hits, st);
+    walk(&g->w, g->stack, g->sp, g->b, g->n, g->s, g->cfg, g->any, g->hits, st);
     atomic_int *done = g->w.gifts_out;
     rs_share_put_pool(g->cfg->share, g->w.pool, g->w.pool_cap);
     free(g->stack);
@@ -255,11 +256,15 @@ static size_t lower_bound(const int32_t *in, size_t len, int32_t x)
 }
 
 /* The gift of the rays of index >= mid of the pending visits stack[0..sp), where mid
-   splits the visits' ray entries about in half (their indices in 256 bins); each visit
-   keeps its substream's part below mid (substreams are ascending) and the gift takes the
-   rest, so that no ray is walked by two threads. NULL without memory. */
+   splits the visits' ray entries about in half (their indices in 256 bins) and is a
+   multiple of 32, so that giver and gift never write one word of the any-hit bitmap
+   (w->done); each visit keeps its substream's part below mid (substreams are ascending)
+   and the gift takes the rest, in the same stack order, so that no ray is walked by two
+   threads and every ray meets its visits in the order it would have met them without the
+   gift (its any-hit record, the first hit in that order, is the same). NULL without
+   memory. */
 static rs_gift *make_gift(stream_ws *w, visit *stack, size_t sp, size_t b, size_t n, const rs_scene *s,
-                          const rs_trace_cfg *cfg, rs_hit *hits)
+                          const rs_trace_cfg *cfg, int any, rs_hit *hits)
 {
     enum { BINS = 256 };
     size_t bin[BINS] = { 0 }, total = 0;
@@ -270,7 +275,7 @@ static rs_gift *make_gift(stream_ws *w, visit *stack, size_t sp, size_t b, size_
     }
     size_t c = BINS, above = 0; /* entries in bins >= c: indices >= ceil(c n / BINS) */
     while (c > 1 && above < total / 2) above += bin[--c];
-    const int32_t mid = (int32_t)((c * n + BINS - 1) / BINS);
+    const int32_t mid = (int32_t)(((c * n + BINS - 1) / BINS + 31) / 32 * 32);
     size_t entries = 0;
     for (size_t i = 0; i < sp; i++)
         entries += stack[i].len - lower_bound(w->pool + stack[i].off, stack[i].len, mid);
@@ -308,6 +313,7 @@ static rs_gift *make_gift(stream_ws *w, visit *stack, size_t sp, size_t b, size_
     g->s = s;
     g->cfg = cfg;
     g->hits = hits;
+    g->any = any;
     g->base.run = run_gift;
     atomic_fetch_add_explicit(w->gifts_out, 1, memory_order_relaxed); /* before the post */
     return &g->base;
@@ -320,13 +326,13 @@ static rs_gift *make_gift(stream_ws *w, visit *stack, size_t sp, size_t b, size_
 /* Offers part of the pending visits to a waiting thread (share.h); returns 0 when the walk
    should stop offering (too little left, or no memory), else 1. */
 static int give(stream_ws *w, visit *stack, size_t sp, size_t b, size_t n, const rs_scene *s,
-                const rs_trace_cfg *cfg, rs_hit *hits)
+                const rs_trace_cfg *cfg, int any, rs_hit *hits)
 {
     size_t total = 0;
     for (size_t i = 0; i < sp; i++) total += stack[i].len;
     if (total < GIFT_MIN_VISITS) return 0;
     if (!rs_share_begin(cfg->share)) return 1;
-    rs_gift *g = make_gift(w, stack, sp, b, n, s, cfg, hits);
+    rs_gift *g = make_gift(w, stack, sp, b, n, s, cfg, any, hits);
     rs_share_post(cfg->share, g);
     return g != NULL;
 }
@@ -341,7 +347,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
         if (!stack) return -1;
         atomic_int pending;
         atomic_init(&pending, 0);
-        w->gifts_out = cfg->share && !any ? &pending : NULL;
+        w->gifts_out = cfg->share ? &pending : NULL;
         w->finished = 0;
         stack[0] = (visit){ { 0, 0 }, 0, nv, nv, 0 };
         walk(w, stack, 1, b, n, s, cfg, any, hits, st);
