@@ -28,13 +28,6 @@ struct rs_gift {
     void (*run)(rs_gift *g, rs_stats *st); /* does the work, writes its hits, frees g */
 };
 
-/* A call shares work only when it has at most this many streams a thread: with more, the
-   dynamic schedule already bounds the last wait to one stream's time, a small part of the
-   call, and gifts cost more than they save (the cornell box's bounce rays, 32 streams a
-   thread at 2 threads: 0.99 closest and any hit, paired against no gifts; the dragon's,
-   one stream a thread: 1.04-1.05; docs/performance.md, sessions 24 and 25). */
-#define RS_SHARE_STREAMS_PER_THREAD 4
-
 /* Threads whose buffers a share keeps (the others' are freed). */
 #define RS_SHARE_SLOTS 64
 

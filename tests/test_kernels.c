@@ -220,10 +220,9 @@ static void check_threads(const char *scene, const rs_scene *s, const ray_buffer
 
 /* Closest hit's records depend on nothing but the rays and the scene (the tie rule,
    kernels/triangle_test.h): every kernel at every width, at 1, 2 and 3 threads, with the
-   scene's streams and with streams of 1,000 rays, gives the scalar reference's records
-   byte for byte. Where a call has at most RS_SHARE_STREAMS_PER_THREAD streams a thread
-   (the scene's streams here; 1,000-ray streams in the fast suite), the wide kernel's
-   threads hand each other parts of their streams (kernels/share.h). */
+   scene's streams and with streams of 1,000 rays (where the wide kernel's threads hand
+   each other parts of their streams, kernels/share.h), gives the scalar reference's
+   records byte for byte. */
 static void check_closest_everywhere(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
     rs_rays rays = ray_buffer_view(rb);
@@ -259,9 +258,9 @@ static void check_closest_everywhere(const char *scene, const rs_scene *s, const
    default single_below: no single-ray phase, whose nearest-first order would depend on the
    substreams): a ray meets its visits in slot order whatever rays travel with it, and a
    gift (kernels/share.h) keeps that order. At every width, 1, 2 and 3 threads, the scene's
-   streams and streams of 1,000 rays (gifts made as in check_closest_everywhere; a gift
-   that changed a ray's order failed this check on every test scene): the 1-thread records
-   of the scene's streams, byte for byte. */
+   streams and streams of 1,000 rays (where threads hand each other parts of their
+   streams; a gift that changed a ray's order failed this check on every test scene): the
+   1-thread records of the scene's streams, byte for byte. */
 static void check_any_everywhere(const char *scene, const rs_scene *s, const ray_buffer *rb)
 {
     rs_rays rays = ray_buffer_view(rb);
