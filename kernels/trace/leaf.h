@@ -74,13 +74,16 @@ static inline int group_axes(const vray *r, unsigned bits, int perm[3])
 }
 
 /* *p = r with its origin permuted by the watertight axes perm[] (kx, ky, kz) and the
-   identity axes, as leaf_intersect_perm takes it. */
+   identity axes, as leaf_intersect_perm takes it: the fields the watertight test reads
+   (origin, shear constants, axes, tnear, tfar), the others zero. A compound literal, not
+   a copy of *r and then the changes: the whole struct (22 vectors, 1,408 bytes at W = 16)
+   was a memcpy call at every leaf visit of the frustum path, where the stores to the
+   fields no test reads are dropped once this is inlined. */
 static inline void permuted_ray(const vray *r, const int perm[3], vray *p)
 {
     const vfloat o[3] = { r->ox, r->oy, r->oz };
-    *p = *r;
-    p->ox = o[perm[0]]; p->oy = o[perm[1]]; p->oz = o[perm[2]];
-    p->kx = vspliti(0); p->ky = vspliti(1); p->kz = vspliti(2);
+    *p = (vray){ .ox = o[perm[0]], .oy = o[perm[1]], .oz = o[perm[2]], .sx = r->sx, .sy = r->sy, .sz = r->sz,
+                 .kx = vspliti(0), .ky = vspliti(1), .kz = vspliti(2), .tnear = r->tnear, .tfar = r->tfar };
 }
 
 /* 1 when the lanes in `lanes` (not none) share their watertight axes (coherent rays): then
