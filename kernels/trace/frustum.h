@@ -105,7 +105,9 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
         f->spread_o[a] = __builtin_fabsf(f->o_near[a] - f->o_far[a]);
         f->spread_d[a] = __builtin_fabsf(d0 - d1);
-        dmin[a] = __builtin_fminf(__builtin_fabsf(d0), __builtin_fabsf(d1));
+        const float m0 = __builtin_fabsf(d0), m1 = __builtin_fabsf(d1);
+        dmin[a] = m0 < m1 ? m0 : m1; /* not fminf: without -ffinite-math-only GCC calls libm
+                                        for it (NaN rules), three calls a packet */
     }
     const int major = dmin[0] >= dmin[1] && dmin[0] >= dmin[2] ? 0 : dmin[1] >= dmin[2] ? 1 : 2;
     f->across[0] = major == 0 ? 1 : 0;
