@@ -290,6 +290,25 @@ static inline unsigned vcompress(int32_t *out, vint v, unsigned bits)
 #endif
 }
 
+/* vcompress where out has room for RS_W elements past the kept ones (a filter's
+   substream region): the kept lanes moved to the front in a register and all RS_W lanes
+   stored, as the AVX2 and portable paths do, instead of the compress-store to memory. */
+static inline unsigned vcompress_full(int32_t *out, vint v, unsigned bits)
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    _mm512_storeu_si512((void *)out, _mm512_maskz_compress_epi32((__mmask16)bits, (__m512i)v));
+    return (unsigned)__builtin_popcount(bits);
+#elif RS_W == 8 && defined(__AVX512VL__)
+    _mm256_storeu_si256((__m256i *)out, _mm256_maskz_compress_epi32((__mmask8)bits, (__m256i)v));
+    return (unsigned)__builtin_popcount(bits);
+#elif RS_W == 4 && defined(__AVX512VL__)
+    _mm_storeu_si128((__m128i *)out, _mm_maskz_compress_epi32((__mmask8)bits, (__m128i)v));
+    return (unsigned)__builtin_popcount(bits);
+#else
+    return vcompress(out, v, bits);
+#endif
+}
+
 /* 1 when vcompress uses a hardware instruction at this width and target. */
 #if (RS_W == 16 && defined(__AVX512F__)) || (RS_W <= 8 && defined(__AVX512VL__))
 #define RS_HW_COMPRESS 1

@@ -28,7 +28,7 @@ static inline void filter_group(const wnode *nd, int nc, vint idx, unsigned lane
         vfloat te, tx;
         box_slabs(r, box_sides_sign(b, r->ix, r->iy, r->iz), mode, &te, &tx);
         unsigned hit = vle_bits(te, tx, lanes);
-        o.end[c] += vcompress(o.end[c], idx, hit);
+        o.end[c] += vcompress_full(o.end[c], idx, hit);
     }
 }
 
@@ -68,7 +68,7 @@ static inline void filter_pairs(const wnode *nd, int nc, int m, vint idx, const 
     for (int k = 0; k < m; k++) lanes_c |= 1u << (k * nc);
     for (int c = 0; c < nc; c++, lanes_c <<= 1) {
         const unsigned h = hit & lanes_c;
-        o.end[c] += vcompress(o.end[c], pidx, h);
+        o.end[c] += vcompress_full(o.end[c], pidx, h);
     }
 }
 
