@@ -89,6 +89,7 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
     /* without branches on the signs, which vary from packet to packet (every reduction
        is needed either way) */
     int ok = f->tnear >= 0.0f;
+    float dmin[3]; /* per axis, the smallest direction component's magnitude */
     for (int a = 0; a < 3; a++) {
         const float lo = vhmin(ilo[a]), hi = vhmax(ihi[a]), olo = vhmin(omin[a]), ohi = vhmax(omax[a]);
         const int n = hi < 0.0f;
@@ -99,11 +100,10 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         f->far_row[a] = PLANE_HI_X + a - 3 * n;
         f->o_near[a] = n ? olo : ohi;
         f->o_far[a] = n ? ohi : olo;
-    }
-    float dmin[3]; /* per axis, the smallest direction component's magnitude */
-    for (int a = 0; a < 3; a++) {
-        const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
-        f->spread_o[a] = __builtin_fabsf(f->o_near[a] - f->o_far[a]);
+        /* from the values, not read back from *f (the narrow stores then a wide load
+           missed store forwarding: 9 % of frustum_setup's samples on the cornell box) */
+        const float d0 = 1.0f / lo, d1 = 1.0f / hi;
+        f->spread_o[a] = __builtin_fabsf(ohi - olo); /* |o_near - o_far| */
         f->spread_d[a] = __builtin_fabsf(d0 - d1);
         const float m0 = __builtin_fabsf(d0), m1 = __builtin_fabsf(d1);
         dmin[a] = m0 < m1 ? m0 : m1; /* not fminf: without -ffinite-math-only GCC calls libm
