@@ -77,16 +77,14 @@ static inline void store_quads(float *out, const vfloat g[4])
 /* f[k] lane l = base[off[l] + k], k = 0..7: W records of 8 consecutive 32-bit fields
    (fields copied as bits), each record's start given per lane. With AVX at W = 8 and
    AVX-512 at W = 16 one unaligned 32-byte load per record and an 8x8 transpose in
-   registers, elsewhere eight gathers. */
-static inline void load_octets(const float *base, vint off, vfloat f[8])
-{
+   registers, elsewhere eight gathers. load_octets_at: the same with the records' indices
+   read from memory (off[l] = 8 ix[l]), scalar loads instead of lane extractions. */
 #if RS_W == 16 && defined(__AVX512F__)
-    /* r[l]: record l in the low 256 bits, record 8 + l in the high; then the W = 8
-       transpose in each 256-bit half (unpack and shuffle work within 128-bit lanes), and
-       one two-source permutation per field joins its four quarter rows */
-    __m512 r[8];
-    for (int l = 0; l < 8; l++)
-        r[l] = join256(_mm256_loadu_ps(base + off[l]), _mm256_loadu_ps(base + off[8 + l]));
+/* r[l]: record l in the low 256 bits, record 8 + l in the high; then the W = 8 transpose
+   in each 256-bit half (unpack and shuffle work within 128-bit lanes), and one two-source
+   permutation per field joins its four quarter rows */
+static inline void octets_transpose(const __m512 r[8], vfloat f[8])
+{
     const __m512 t0 = _mm512_unpacklo_ps(r[0], r[1]), t1 = _mm512_unpackhi_ps(r[0], r[1]);
     const __m512 t2 = _mm512_unpacklo_ps(r[2], r[3]), t3 = _mm512_unpackhi_ps(r[2], r[3]);
     const __m512 t4 = _mm512_unpacklo_ps(r[4], r[5]), t5 = _mm512_unpackhi_ps(r[4], r[5]);
@@ -108,9 +106,10 @@ static inline void load_octets(const float *base, vint off, vfloat f[8])
     f[5] = (vfloat)_mm512_permutex2var_ps(u1, hi, u5);
     f[6] = (vfloat)_mm512_permutex2var_ps(u2, hi, u6);
     f[7] = (vfloat)_mm512_permutex2var_ps(u3, hi, u7);
+}
 #elif RS_W == 8 && defined(__AVX__)
-    __m256 r[8];
-    for (int l = 0; l < 8; l++) r[l] = _mm256_loadu_ps(base + off[l]);
+static inline void octets_transpose(const __m256 r[8], vfloat f[8])
+{
     const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
     const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
     const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
@@ -128,7 +127,38 @@ static inline void load_octets(const float *base, vint off, vfloat f[8])
     f[5] = (vfloat)_mm256_permute2f128_ps(u1, u5, 0x31);
     f[6] = (vfloat)_mm256_permute2f128_ps(u2, u6, 0x31);
     f[7] = (vfloat)_mm256_permute2f128_ps(u3, u7, 0x31);
+}
+#endif
+
+static inline void load_octets(const float *base, vint off, vfloat f[8])
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    __m512 r[8];
+    for (int l = 0; l < 8; l++)
+        r[l] = join256(_mm256_loadu_ps(base + off[l]), _mm256_loadu_ps(base + off[8 + l]));
+    octets_transpose(r, f);
+#elif RS_W == 8 && defined(__AVX__)
+    __m256 r[8];
+    for (int l = 0; l < 8; l++) r[l] = _mm256_loadu_ps(base + off[l]);
+    octets_transpose(r, f);
 #else
+    for (int k = 0; k < 8; k++) f[k] = vgather(base + k, off);
+#endif
+}
+
+static inline void load_octets_at(const float *base, const int32_t *ix, vfloat f[8])
+{
+#if RS_W == 16 && defined(__AVX512F__)
+    __m512 r[8];
+    for (int l = 0; l < 8; l++)
+        r[l] = join256(_mm256_loadu_ps(base + 8 * (size_t)ix[l]), _mm256_loadu_ps(base + 8 * (size_t)ix[8 + l]));
+    octets_transpose(r, f);
+#elif RS_W == 8 && defined(__AVX__)
+    __m256 r[8];
+    for (int l = 0; l < 8; l++) r[l] = _mm256_loadu_ps(base + 8 * (size_t)ix[l]);
+    octets_transpose(r, f);
+#else
+    const vint off = vloadi(ix) * 8;
     for (int k = 0; k < 8; k++) f[k] = vgather(base + k, off);
 #endif
 }

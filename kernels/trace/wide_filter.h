@@ -87,9 +87,11 @@ static void filter_children(const stream_ws *w, const wnode *nd, int nc, const i
         unsigned lane_bits = vmovemask(lanes);
         vint idx = vseli(lanes, vloadi(in + i), vspliti(in[i]));
         prefetch_records(w, in, i + RS_W, n); /* the next group */
-        vint i8 = rec_offsets(idx);
         vfloat rf[REC_FLOATS]; /* the group's whole records, one vector per field */
-        load_records(w, i8, rf);
+        if (m == RS_W)
+            load_records_at(w, in + i, rf);
+        else
+            load_records(w, rec_offsets(idx), rf);
         vfloat ix = rf[REC_IX], iy = rf[REC_IY], iz = rf[REC_IZ];
         vfloat tnear = rf[REC_TNEAR], tfar = rf[REC_TFAR];
         vfloat ox, oy, oz, oix, oiy, oiz;

@@ -117,6 +117,13 @@ static inline void load_records(const stream_ws *w, vint i8, vfloat r[REC_FLOATS
     load_octets(w->rec, i8, r);
 }
 
+/* The box-test records of the W rays ix[0..W) (a whole group of a substream in memory),
+   as load_records: the indices read as scalars, not extracted from a vector. */
+static inline void load_records_at(const stream_ws *w, const int32_t *ix, vfloat r[REC_FLOATS])
+{
+    load_octets_at(w->rec, ix, r);
+}
+
 /* Lane offsets of rays idx into the leaf records. */
 static inline vint lrec_offsets(vint idx) { return idx * LREC_FLOATS; }
 
