@@ -218,6 +218,28 @@ static void check_threads(const char *scene, const rs_scene *s, const ray_buffer
     free(h);
 }
 
+/* Traces n rays with kernel k at width w (closest or any hit) at 1, 2 and 3 threads, with
+   the scene's streams and with 1,000-ray streams, into h; returns how many of those runs
+   gave other records than ref, and adds their number to *runs. */
+static size_t runs_differing(const rs_scene *s, const rs_rays *rays, size_t n, int any, rs_kernel k, unsigned w,
+                             const rs_hit *ref, rs_hit *h, size_t *runs)
+{
+    size_t differ = 0;
+    for (unsigned t = 1; t <= 3; t++)
+        for (int small = 0; small < 2; small++) {
+            rs_options o;
+            rs_options_default(&o);
+            o.kernel = k;
+            o.width = w;
+            o.threads = t;
+            o.stream_size = small ? 1000 : 0;
+            (any ? rs_trace_any : rs_trace_closest)(s, rays, n, h, &o);
+            differ += memcmp(ref, h, n * sizeof *h) != 0;
+            (*runs)++;
+        }
+    return differ;
+}
+
 /* Closest hit's records depend on nothing but the rays and the scene (the tie rule,
    kernels/triangle_test.h): every kernel at every width, at 1, 2 and 3 threads, with the
    scene's streams and with streams of 1,000 rays (where the wide kernel's threads hand
@@ -235,18 +257,7 @@ static void check_closest_everywhere(const char *scene, const rs_scene *s, const
     const rs_kernel kinds[4] = { RS_KERNEL_STREAM, RS_KERNEL_WIDE, RS_KERNEL_PACKET, RS_KERNEL_WIDE_PACKET };
     size_t differ = 0, runs = 0;
     for (int wi = 0; wi < 3; wi++)
-        for (int k = 0; k < 4; k++)
-            for (unsigned t = 1; t <= 3; t++)
-                for (int small = 0; small < 2; small++) {
-                    rs_options_default(&o);
-                    o.kernel = kinds[k];
-                    o.width = widths[wi];
-                    o.threads = t;
-                    o.stream_size = small ? 1000 : 0;
-                    rs_trace_closest(s, &rays, n, h, &o);
-                    differ += memcmp(ref, h, n * sizeof *h) != 0;
-                    runs++;
-                }
+        for (int k = 0; k < 4; k++) differ += runs_differing(s, &rays, n, 0, kinds[k], widths[wi], ref, h, &runs);
     ok(differ == 0, "%s: closest hit, every kernel and width at 1, 2 and 3 threads, the scene's streams and streams "
        "of 1,000: the scalar reference's records, byte for byte (%zu rays; %zu of %zu runs differ)", scene, n, differ,
        runs);
@@ -274,14 +285,7 @@ static void check_any_everywhere(const char *scene, const rs_scene *s, const ray
         o.width = widths[wi];
         o.threads = 1;
         rs_trace_any(s, &rays, n, ref, &o);
-        for (unsigned t = 1; t <= 3; t++)
-            for (int small = 0; small < 2; small++) {
-                o.threads = t;
-                o.stream_size = small ? 1000 : 0;
-                rs_trace_any(s, &rays, n, h, &o);
-                differ += memcmp(ref, h, n * sizeof *h) != 0;
-                runs++;
-            }
+        differ += runs_differing(s, &rays, n, 1, RS_KERNEL_WIDE, widths[wi], ref, h, &runs);
     }
     ok(differ == 0, "%s: wide kernel's any hit at every width, 1, 2 and 3 threads, the scene's streams and streams of "
        "1,000: the same records, byte for byte (%zu rays; %zu of %zu runs differ)", scene, n, differ, runs);
