@@ -154,11 +154,12 @@ static rs_status trace(const rs_scene *s, const ray_source *src, size_t n, rs_hi
     if (source_buffers(src, chunk, parallel ? o.threads : 1, &buf) != 0) return RS_ERR_NO_MEMORY;
     const long nchunks = (long)((n + chunk - 1) / chunk);
     /* several threads on the wide kernel: a thread out of streams takes over part of
-       another's (share.h); the streams' buffers stay until the team ends. Any hit only without the single-ray phase: a ray's any-hit record is the
-       first hit in the order it meets its visits, which a gift keeps, but a substream that
-       a gift shortened would go one ray at a time (nearest first) sooner. Not with
-       counters: a gift's substreams are split where the timing decides, and the counters
-       of a call are a function of its rays and options (as its records are) */
+       another's (share.h); the streams' buffers stay until the team ends. Any hit only
+       without the single-ray phase: a ray's any-hit record is the first hit in the order
+       it meets its visits, which a gift keeps, but a substream that a gift shortened
+       would go one ray at a time (nearest first) sooner. Not with counters: a gift's
+       substreams are split where the timing decides, and the counters of a call are a
+       function of its rays and options (as its records are) */
     rs_share share;
     if (parallel && o.kernel == RS_KERNEL_WIDE && cfg.wide && (!any || cfg.single_below <= 1) && !o.stats)
         cfg.share = &share;
