@@ -4,7 +4,8 @@
  * last group is padded with inactive lanes (index 0, never kept).
  *
  * Buffers: in and out need RS_W elements of slack past their ends (a group is loaded
- * whole, and the portable compaction stores whole groups). out may equal in.
+ * whole, and the compaction stores whole groups: vcompress_full, or the portable path).
+ * out may equal in.
  */
 #ifndef RS_FILTER_H
 #define RS_FILTER_H
@@ -28,7 +29,7 @@ static inline __attribute__((always_inline)) size_t stream_filter(const int32_t 
         vmask lanes = iota < m;
         vint idx = vseli(lanes, vloadi(in + i), vspliti(0));
         unsigned bits = vmovemask(test(ctx, idx, lanes) & lanes);
-        k += hardware ? vcompress(out + k, idx, bits) : vcompress_portable(out + k, idx, bits);
+        k += hardware ? vcompress_full(out + k, idx, bits) : vcompress_portable(out + k, idx, bits);
     }
     return k;
 }
