@@ -121,6 +121,7 @@ static inline void load_records(const stream_ws *w, vint i8, vfloat r[REC_FLOATS
    as load_records: the indices read as scalars, not extracted from a vector. */
 static inline void load_records_at(const stream_ws *w, const int32_t *ix, vfloat r[REC_FLOATS])
 {
+    _Static_assert(REC_FLOATS == 8, "a box-test record is 8 fields (load_octets_at scales the indices by 8)");
     load_octets_at(w->rec, ix, r);
 }
 
