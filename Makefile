@@ -178,6 +178,9 @@ $(BUILD)/tests/test_%: tests/test_%.c $(BUILD_FILES) $(TEST_SUP_OBJ) $(ORACLE_OB
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Itests -Ikernels -o $@ $< $(TEST_SUP_OBJ) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)
 
+# test_nomem makes the library's allocations fail: its calls of malloc, realloc and calloc
+# go to the test's wrappers (the archive's objects are linked into the program)
+$(BUILD)/tests/test_nomem: LDLIBS += -Wl,--wrap=malloc -Wl,--wrap=realloc -Wl,--wrap=calloc
 $(BUILD)/bench/rsbench-%: bench/%.c $(BUILD_FILES) $(BENCH_SRC) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a
 	@mkdir -p $(@D)
 	$(CC) $(DFLAGS) -Ibench -o $@ $< $(BENCH_SRC) $(ORACLE_OBJ) $(DRV_OBJ) $(BUILD)/libraysift.a $(LDLIBS)

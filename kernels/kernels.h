@@ -90,6 +90,18 @@ RS_DECLARE_ALL_WIDE_(4)
 RS_DECLARE_ALL_WIDE_(8)
 RS_DECLARE_ALL_WIDE_(16)
 
+/* The closest hit of rays [begin, end) over the wide tree of arity W (trace/all_wide.c,
+   one per width), allocating nothing: the all-hits walk above keeping the nearest hit by
+   the closest hit's tie rule, so the records are the closest-hit kernels', bit for bit.
+   Every box the ray's segment meets is entered (none culled by the best hit so far): the
+   stream kernels' last resort where memory ran out (trace/streams.h), not a fast path. */
+#define RS_DECLARE_NEAREST_WIDE_(W)                                                              \
+    void rs_nearest_wide_w##W(const rs_scene *s, const rs_wbvh *tree, const rs_rays *rays, size_t begin, \
+                              size_t end, rs_hit *hits, int robust, int mt);
+RS_DECLARE_NEAREST_WIDE_(4)
+RS_DECLARE_NEAREST_WIDE_(8)
+RS_DECLARE_NEAREST_WIDE_(16)
+
 /* The same by stream filtering over the wide tree of arity W (trace/all_stream.c, one per
    width): streams of stream_size rays (0: the default), W rays against a child box at a
    time; the same records, bit for bit. */

@@ -16,6 +16,8 @@
 
 #define ALL_WIDE_SYM_(W) rs_all_hits_wide_w##W
 #define ALL_WIDE_SYM(W) ALL_WIDE_SYM_(W)
+#define NEAREST_WIDE_SYM_(W) rs_nearest_wide_w##W
+#define NEAREST_WIDE_SYM(W) NEAREST_WIDE_SYM_(W)
 
 /* One ray broadcast into every lane: for the box test of W children, with its near/far
    plane rows, and for the leaf test, its watertight form with the origin permuted to the
@@ -116,5 +118,25 @@ void ALL_WIDE_SYM(RS_W)(const rs_scene *s, const rs_wbvh *tree, const rs_rays *r
         if (tree && all_ray_setup(&a, rays, i, robust)) all_one(s, tree, &a, mt, once, &k);
         counts[i] = k.count;
         sink_finish(&k);
+    }
+}
+
+void NEAREST_WIDE_SYM(RS_W)(const rs_scene *s, const rs_wbvh *tree, const rs_rays *rays, size_t begin, size_t end,
+                            rs_hit *hits, int robust, int mt)
+{
+    for (size_t i = begin; i < end; i++) {
+        rs_hit best;
+        all_sink k = { &best, 1, 0 };
+        all_ray a;
+        if (tree && all_ray_setup(&a, rays, i, robust)) {
+            /* the sink compares the kernels' unscaled t (their tie rule, triangle_test.h);
+               scaled once at the end, as the kernels write their records */
+            const float tscale = a.tscale;
+            a.tscale = 1.0f;
+            all_one(s, tree, &a, mt, 0, &k);
+            if (k.count > 0) best.t *= tscale;
+        }
+        sink_finish(&k);
+        hits[i] = best;
     }
 }

@@ -21,8 +21,14 @@ typedef int (*stream_trace_fn)(stream_ws *w, const rs_scene *s, const rs_rays *r
                                size_t n, rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st);
 
 /* Runs the streams of [begin, end). Without memory for a workspace of the stream size,
-   streams of a quarter, a sixteenth... down to 256 rays; where even that fails, the scalar
-   reference kernel on the binary tree does the rest (the same answers, no crash). */
+   streams of a quarter, a sixteenth... down to 256 rays; where even that fails (or a
+   stream's set-up does), the rest goes one ray at a time allocating nothing, with the same
+   records: the scalar reference kernel on the binary tree (the binary kernels' call holds
+   it), or the wide tree's nearest-hit walk (rs_nearest_wide: the wide kernel's call holds
+   no binary tree, and building one then would take memory that just ran out). For any hit
+   that walk writes the closest hit, which is an any-hit record too. */
+#define NEAREST_WIDE_(W) rs_nearest_wide_w##W
+#define NEAREST_WIDE(W) NEAREST_WIDE_(W)
 static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, size_t end,
                         rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st,
                         stream_trace_fn trace_stream)
@@ -62,11 +68,11 @@ static void run_streams(const rs_scene *s, const rs_rays *rays, size_t begin, si
         }
         ws_free(&w);
     }
-    if (b < end) {
-        rs_trace_cfg ref = *cfg; /* the wide kernel's call holds no binary tree */
-        if (!ref.nodes) ref.nodes = rs_scene_binary(s);
-        if (any) rs_scalar_any_w1(s, rays, b, end, hits, &ref, NULL);
-        else rs_scalar_closest_w1(s, rays, b, end, hits, &ref, NULL);
+    if (b < end && cfg->nodes) {
+        if (any) rs_scalar_any_w1(s, rays, b, end, hits, cfg, NULL);
+        else rs_scalar_closest_w1(s, rays, b, end, hits, cfg, NULL);
+    } else if (b < end) { /* a tree of arity RS_W, or none (no triangle: every ray misses) */
+        NEAREST_WIDE(RS_W)(s, cfg->wide, rays, b, end, hits, cfg->robust, cfg->isect == RS_ISECT_MOLLER_TRUMBORE);
     }
 }
 
