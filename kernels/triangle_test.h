@@ -42,12 +42,19 @@ typedef struct sheared_tri {
     vfloat ax, ay, az, bx, by, bz, cx, cy, cz;
 } sheared_tri;
 
-static inline sheared_tri shear_triangle(const vray *r, const vfloat *p)
+static inline __attribute__((always_inline)) sheared_tri shear_triangle_(const vray *r, const vfloat *p, int identity)
 {
     const vfloat a0 = p[0] - r->ox, a1 = p[1] - r->oy, a2 = p[2] - r->oz;
     const vfloat b0 = p[3] - r->ox, b1 = p[4] - r->oy, b2 = p[5] - r->oz;
     const vfloat c0 = p[6] - r->ox, c1 = p[7] - r->oy, c2 = p[8] - r->oz;
     sheared_tri q;
+    if (identity) { /* kx, ky, kz = 0, 1, 2: what vperm3 selects, without the selections */
+        q.az = a2; q.bz = b2; q.cz = c2;
+        q.ax = a0 - r->sx * q.az; q.ay = a1 - r->sy * q.az;
+        q.bx = b0 - r->sx * q.bz; q.by = b1 - r->sy * q.bz;
+        q.cx = c0 - r->sx * q.cz; q.cy = c1 - r->sy * q.cz;
+        return q;
+    }
     q.az = vperm3(r->kz, a0, a1, a2);
     q.bz = vperm3(r->kz, b0, b1, b2);
     q.cz = vperm3(r->kz, c0, c1, c2);
@@ -60,6 +67,8 @@ static inline sheared_tri shear_triangle(const vray *r, const vfloat *p)
     return q;
 }
 
+static inline sheared_tri shear_triangle(const vray *r, const vfloat *p) { return shear_triangle_(r, p, 0); }
+
 /* Watertight test: Woop, Benthin & Wald, "Watertight Ray/Triangle Intersection",
  * JCGT 2(1), 2013. The vertices are translated to the ray origin, permuted so that the
  * ray's dominant axis is z, and sheared so that the ray becomes the +z axis; then the
@@ -67,10 +76,11 @@ static inline sheared_tri shear_triangle(const vray *r, const vfloat *p)
  * vertices and is antisymmetric in them, so two triangles sharing an edge can never both
  * reject a ray through it. An edge function that rounds to exactly zero is recomputed in
  * double (only that one, so the value stays a function of its own edge). */
-static inline vmask tri_watertight_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out,
-                                     vfloat *u_out, vfloat *v_out)
+static inline __attribute__((always_inline)) vmask tri_watertight_v_(const vray *r, vfloat tfar, const vfloat *p,
+                                                                      vfloat *t_out, vfloat *u_out, vfloat *v_out,
+                                                                      int identity)
 {
-    const sheared_tri q = shear_triangle(r, p);
+    const sheared_tri q = shear_triangle_(r, p, identity);
     const vfloat ax = q.ax, ay = q.ay, az = q.az, bx = q.bx, by = q.by, bz = q.bz;
     const vfloat cx = q.cx, cy = q.cy, cz = q.cz;
 
@@ -101,6 +111,24 @@ static inline vmask tri_watertight_v(const vray *r, vfloat tfar, const vfloat *p
     *u_out = V * inv;
     *v_out = W * inv;
     return hit;
+}
+
+static inline vmask tri_watertight_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out, vfloat *u_out,
+                                     vfloat *v_out)
+{
+    return tri_watertight_v_(r, tfar, p, t_out, u_out, v_out, 0);
+}
+
+/* tri_watertight_v for rays whose watertight axes are the identity (kx, ky, kz = 0, 1, 2:
+   the origin and the triangle's coordinates already permuted by the ray's axes, as the
+   kernels do where a leaf's rays share them); r's kx, ky, kz are not read. The same
+   operations on the same values, so the same results bit for bit, without the per-lane
+   axis selections (18 blends a test, which the compiler cannot drop when it does not see
+   the axes' values). */
+static inline vmask tri_watertight_id_v(const vray *r, vfloat tfar, const vfloat *p, vfloat *t_out, vfloat *u_out,
+                                        vfloat *v_out)
+{
+    return tri_watertight_v_(r, tfar, p, t_out, u_out, v_out, 1);
 }
 
 /* Moller & Trumbore, "Fast, Minimum Storage Ray/Triangle Intersection", JGT 1997.

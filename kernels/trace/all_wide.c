@@ -69,7 +69,7 @@ static void all_leaf(const rs_scene *s, const all_ray *a, wref leaf, int mt, int
         vfloat t = vsplat(0.0f), u = t, v = t;
         const vmask h = (once ? tri_watertight_once_v(&a->rp, tfar, p, &t, &u, &v)
                          : mt ? tri_moller_trumbore_v(&a->r, tfar, p, &t, &u, &v)
-                              : tri_watertight_v(&a->rp, tfar, p, &t, &u, &v)) & (iota < (int32_t)m);
+                              : tri_watertight_id_v(&a->rp, tfar, p, &t, &u, &v)) & (iota < (int32_t)m);
         for (unsigned bits = vmovemask(h); bits; bits &= bits - 1) {
             const int l = __builtin_ctz(bits);
             sink_add(k, VLANE(t, l) * a->tscale, VLANE(u, l), VLANE(v, l), s->tri_prim[leaf.child + b + (uint32_t)l]);

@@ -37,7 +37,7 @@ leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vra
             vfloat q[9];
             for (int j = 0; j < 3; j++)
                 for (int a = 0; a < 3; a++) q[3 * j + a] = vsplat(p[3 * j + perm[a]]);
-            h = tri_watertight_v(r, *tf, q, &t, &u, &v) & lanes;
+            h = tri_watertight_id_v(r, *tf, q, &t, &u, &v) & lanes;
         } else {
             h = (mt ? tri_moller_trumbore(r, *tf, p, &t, &u, &v) : tri_watertight(r, *tf, p, &t, &u, &v)) & lanes;
         }

@@ -113,7 +113,7 @@ static void packet_leaf_pairs(const rs_scene *s, uint32_t first, uint32_t count,
         vfloat p[9];
         for (int a = 0; a < 9; a++) p[a] = vpermute(vload(row[a]), k);
         vfloat t = vsplat(0.0f), u = t, vv = t;
-        unsigned hit = vmovemask(tri_watertight_v(&q, tfar, p, &t, &u, &vv)) & ((1u << m) - 1u);
+        unsigned hit = vmovemask(tri_watertight_id_v(&q, tfar, p, &t, &u, &vv)) & ((1u << m) - 1u);
         RS_COUNT(st, tri_ops, 1);
         RS_COUNT(st, tri_issued, RS_W);
         RS_COUNT(st, tri_active, m);

@@ -87,7 +87,7 @@ static int leaf_one(const rs_scene *s, const one_ray *r, wref leaf, int mt, int 
         vfloat t = vsplat(0.0f), u = t, v = t;
         vfloat tf = vsplat(*tfar);
         vmask h = (mt ? tri_moller_trumbore_v(&rr, tf, p, &t, &u, &v)
-                      : tri_watertight_v(&rr, tf, p, &t, &u, &v)) & lanes;
+                      : tri_watertight_id_v(&rr, tf, p, &t, &u, &v)) & lanes;
         RS_COUNT(st, tri_ops, 1);
         RS_COUNT(st, tri_issued, RS_W);
         RS_COUNT(st, tri_active, m);
