@@ -354,12 +354,103 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     scene_data_free(&sd);
 }
 
+/* Leaves larger than W triangles (rs_build_options: max_leaf_size 32 and 64, a traversal
+   cost that makes the builder fill them) on a bumpy grid of 80,000 triangles, with
+   pinhole camera rays in 4x4 pixel blocks (the packet kernels' frustum and pairs paths):
+   every kind and width gives the scalar reference's closest-hit records byte for byte,
+   and its hits and misses for any hit. (The wide-packet kernel's pairs path once read
+   triangle k mod W of a leaf of more than W triangles.) */
+static void check_large_leaves(void)
+{
+    enum { G = 200, R = 128 };
+    const size_t nv = (size_t)(G + 1) * (G + 1), nt = 2 * (size_t)G * G;
+    float *pos = malloc(nv * 3 * sizeof *pos);
+    uint32_t *idx = malloc(nt * 3 * sizeof *idx);
+    for (int y = 0; y <= G; y++)
+        for (int x = 0; x <= G; x++) {
+            const size_t i = (size_t)y * (G + 1) + (size_t)x;
+            pos[3 * i] = (float)x / G;
+            pos[3 * i + 1] = (float)y / G;
+            pos[3 * i + 2] = 0.01f * sinf(0.7f * (float)x) * cosf(0.3f * (float)y);
+        }
+    size_t t = 0;
+    for (uint32_t y = 0; y < G; y++)
+        for (uint32_t x = 0; x < G; x++) {
+            const uint32_t a = y * (G + 1) + x, b = a + 1, c = a + G + 1, d = c + 1;
+            const uint32_t q[6] = { a, b, d, a, d, c };
+            memcpy(idx + 6 * t++, q, sizeof q);
+        }
+    ray_buffer rb;
+    ray_buffer_alloc(&rb, (size_t)R * R);
+    size_t i = 0;
+    for (int by = 0; by < R; by += 4)
+        for (int bx = 0; bx < R; bx += 4)
+            for (int yy = 0; yy < 4; yy++)
+                for (int xx = 0; xx < 4; xx++) {
+                    const float px = ((float)(bx + xx) + 0.5f) / R, py = ((float)(by + yy) + 0.5f) / R;
+                    ray_buffer_set(&rb, i++, (float[]){ 0.5f, 0.5f, 2.0f }, (float[]){ 1.2f * px - 0.6f, 1.2f * py - 0.6f, -2.0f },
+                                   0.0f, INFINITY);
+                }
+    const rs_rays rays = ray_buffer_view(&rb);
+    const size_t n = rb.count;
+    rs_hit *ref[2] = { malloc(n * sizeof(rs_hit)), malloc(n * sizeof(rs_hit)) }, *h = malloc(n * sizeof(rs_hit));
+    const rs_mesh mesh = { pos, nv, idx, nt };
+    const unsigned leaves[2] = { 32, 64 };
+    for (int li = 0; li < 2; li++) {
+        rs_build_options bo;
+        rs_build_options_default(&bo);
+        bo.max_leaf_size = leaves[li];
+        bo.traversal_cost = 1000.0f;
+        rs_scene *s;
+        if (rs_scene_create(&mesh, &bo, &s) != RS_OK) {
+            ok(0, "large leaves: the scene (max_leaf_size %u) builds", leaves[li]);
+            continue;
+        }
+        rs_scene_info info;
+        rs_scene_get_info(s, &info);
+        rs_options o;
+        rs_options_default(&o);
+        o.kernel = RS_KERNEL_SCALAR;
+        rs_trace_closest(s, &rays, n, ref[0], &o);
+        rs_trace_any(s, &rays, n, ref[1], &o);
+        size_t hits = 0;
+        for (size_t j = 0; j < n; j++) hits += ref[0][j].prim != RS_INVALID;
+        size_t bad = 0, runs = 0;
+        for (int k = 1; k < TEST_KINDS; k++)
+            for (int w = 0; w < 3; w++)
+                for (int any = 0; any < 2; any++) {
+                    test_kind_options(&o, k, widths[w]);
+                    const rs_status st = any ? rs_trace_any(s, &rays, n, h, &o) : rs_trace_closest(s, &rays, n, h, &o);
+                    size_t d = st == RS_OK ? 0 : n;
+                    for (size_t j = 0; st == RS_OK && j < n; j++)
+                        d += any ? (h[j].prim == RS_INVALID) != (ref[1][j].prim == RS_INVALID)
+                                 : memcmp(&h[j], &ref[0][j], sizeof *h) != 0;
+                    if (d) diag("large leaves %u: %s W=%u %s: %zu rays differ", leaves[li], test_kind_name(k), widths[w],
+                                any ? "any" : "closest", d);
+                    bad += d != 0;
+                    runs++;
+                }
+        ok(bad == 0 && hits > n / 4 && info.triangles > 16 * info.leaves,
+           "leaves of up to %u triangles (%.1f a leaf), pinhole camera rays (%zu of %zu hit): every kind and width "
+           "gives the reference's records (%zu of %zu runs differ)",
+           leaves[li], (double)info.triangles / (double)info.leaves, hits, n, bad, runs);
+        rs_scene_destroy(s);
+    }
+    free(ref[0]);
+    free(ref[1]);
+    free(h);
+    ray_buffer_free(&rb);
+    free(pos);
+    free(idx);
+}
+
 int main(void)
 {
     int fast = tu_fast();
     size_t n = fast ? 8000 : 100000;
     int res = fast ? 48 : 160;
     check_chunk_rule();
+    check_large_leaves();
     check_scene("proc:room", n, res);
     check_scene("proc:forest:30000", n, res);
     check_scene("proc:soup:5000", n, res);

@@ -19,11 +19,15 @@
 
 /* 1 when testing the leaf's count triangles against n <= W rays of the packet as pairs
    (ceil(n count / W) operations) takes fewer operations than testing it group by group
-   (count per group with a ray in it, `groups`), and the pairs fit the list. */
+   (count per group with a ray in it, `groups`), and the pairs fit the list. Only leaves
+   of at most W triangles: packet_leaf_pairs picks a triangle's coordinates as a lane of
+   one W-wide load of each row (a leaf of 17-64 triangles, possible with a larger
+   rs_build_options.max_leaf_size, once read triangle k mod W there: wrong records). */
 static inline int packet_pairs_pay(int n, uint32_t count, int groups)
 {
     const unsigned np = (unsigned)n * count;
-    return n <= RS_W && np <= RS_PACKET_PAIRS_MAX && (np + RS_W - 1) / RS_W < (unsigned)groups * count;
+    return n <= RS_W && count <= RS_W && np <= RS_PACKET_PAIRS_MAX &&
+           (np + RS_W - 1) / RS_W < (unsigned)groups * count;
 }
 
 /* 1 when the rays in bits[g] of every group (some) share their watertight axes, which
