@@ -18,7 +18,8 @@
  * and, for the tests, rs_filter_check_w4/8/16 and rs_filter_has_hw_w4/8/16
  * (trace/filter_check.c), and for the bench rs_filter_box_vec_w4/8/16 and
  * rs_filter_box_omp_w4/8/16 (trace/filter_omp.c), and for the tests rs_frustum_check_w4
- * rs_frustum_check_w8 rs_frustum_check_w16 (trace/frustum_check.c). tests/test_exports
+ * rs_frustum_check_w8 rs_frustum_check_w16 and rs_frustum_cull_check_w4/8/16
+ * (trace/frustum_check.c). tests/test_exports
  * checks that the library defines exactly these.
  */
 #ifndef RS_KERNELS_H
@@ -166,8 +167,16 @@ typedef struct rs_filter_rays {
    no valid ray), -1 for bad arguments, else 1 with *kept the children the frustum keeps
    and *met the children at least one ray meets by the ray-by-ray robust test (bits by
    child). The frustum is conservative when met is always within kept. */
+/* And its leaf cull (frustum_cull): rays [0, n) as one packet against the count <= W
+   triangles tris[9k..9k+9) (v0, v1, v2). Returns -1 for bad arguments, 0 when the packet
+   takes no frustum or its rays do not share one origin (no cull), else 1 with *culled the
+   triangles the cull leaves out and *hit those the watertight test accepts for at least
+   one valid ray (bits by triangle). The cull is conservative when hit and culled never
+   share a bit. */
 #define RS_DECLARE_FRUSTUM_CHECK_(W) \
-    int rs_frustum_check_w##W(const rs_rays *rays, size_t n, const float *boxes, int nc, unsigned *kept, unsigned *met);
+    int rs_frustum_check_w##W(const rs_rays *rays, size_t n, const float *boxes, int nc, unsigned *kept, unsigned *met); \
+    int rs_frustum_cull_check_w##W(const rs_rays *rays, size_t n, const float *tris, int count, unsigned *culled, \
+                                   unsigned *hit);
 RS_DECLARE_FRUSTUM_CHECK_(4)
 RS_DECLARE_FRUSTUM_CHECK_(8)
 RS_DECLARE_FRUSTUM_CHECK_(16)

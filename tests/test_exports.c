@@ -156,8 +156,10 @@ int main(void)
         if (!has(&defined, s)) { absent++; diag("not defined: %s", s); }
     }
     ok(absent == 0, "libraysift.a defines all %d kernel entry points of RS_KERNEL_LIST, plain and counting", 2 * nk);
-    ok(has(&defined, "rs_frustum_check_w4") && has(&defined, "rs_frustum_check_w8") && has(&defined, "rs_frustum_check_w16"),
-       "libraysift.a defines the tests' frustum check at every width");
+    ok(has(&defined, "rs_frustum_check_w4") && has(&defined, "rs_frustum_check_w8") && has(&defined, "rs_frustum_check_w16") &&
+           has(&defined, "rs_frustum_cull_check_w4") && has(&defined, "rs_frustum_cull_check_w8") &&
+           has(&defined, "rs_frustum_cull_check_w16"),
+       "libraysift.a defines the tests' frustum check and leaf cull check at every width");
     if (listed_kernel_names("kernels/kernels.h", &listed) == 0) {
         int off = listed.n != nk;
         for (int i = 0; i < nk; i++) off |= !has(&listed, kernel_names[i]);

@@ -172,8 +172,101 @@ static void conservative(int wi)
     ok(q == 1 && (met & ~kept) == 0, "W=%d: a point box on the ray: met %#x, kept %#x", W, met, kept);
 }
 
+/* Some triangles, for a call that must refuse before reading them. */
+static const float *t9_dummy(void)
+{
+    static float t[16 * 9];
+    for (int k = 0; k < 16 * 9; k++) t[k] = (float)(k % 7);
+    return t;
+}
+
+typedef int (*cull_fn)(const rs_rays *, size_t, const float *, int, unsigned *, unsigned *);
+
+/* A point of ray i of p at t (as float arithmetic gives it: near the ray, not on it). */
+static void ray_point(const packet *p, int i, float t, float *q)
+{
+    q[0] = p->ox[i] + t * p->dx[i];
+    q[1] = p->oy[i] + t * p->dy[i];
+    q[2] = p->oz[i] + t * p->dz[i];
+}
+
+/* The leaf cull (frustum_cull) never leaves out a triangle the watertight test accepts for
+   a ray of the packet: one-origin packets (near the origin and at 1e4, 1e6) against leaves
+   of W triangles of six kinds: around points of the rays (of the packet's width), with
+   an edge along a ray (two vertices at points of one ray: the ray grazes the edge, its
+   edge function within rounding of zero), with a vertex at a point of a ray, tiny ones
+   (1e-4 of the packet's width) near the rays, big ones anywhere near, and ones beside the
+   packet (moved off it by a few of its widths). Packets with
+   spread origins are refused (no cull). The counts of culled and accepted triangles show
+   the trials reach both sides of the margin. */
+static void cull_conservative(int wi)
+{
+    const cull_fn fns[3] = { rs_frustum_cull_check_w4, rs_frustum_cull_check_w8, rs_frustum_cull_check_w16 };
+    const frustum_fn pfns[3] = { rs_frustum_check_w4, rs_frustum_check_w8, rs_frustum_check_w16 };
+    const int widths[3] = { 4, 8, 16 };
+    const double scales[3] = { 1.0, 1e4, 1e6 };
+    const int W = widths[wi];
+    const int P = packet_rays(pfns[wi], W);
+    size_t leaves = 0, tris = 0, culled = 0, accepted = 0, grazing_hit = 0, wrong = 0;
+    for (int si = 0; si < 3; si++)
+        for (int k = 0; k < 3000; k++) {
+            packet p;
+            const int n = k % 5 == 0 ? 1 + (int)(uniform() * P) : P;
+            make_packet(&p, n, scales[si], 0);
+            const float far = (float)(scales[si] > 1 ? scales[si] * 0.01 : 1);
+            float t9[16 * 9];
+            int grazing = 0;
+            for (int c = 0; c < W; c++) {
+                const int kind = (int)(uniform() * 6), i = (int)(uniform() * n), j = (int)(uniform() * n);
+                const float t = range(1, 20) * far, width = 0.1f * t; /* about the packet's width there */
+                float *v = t9 + 9 * c;
+                ray_point(&p, i, t, v);
+                if (kind == 1) { /* an edge along ray i */
+                    ray_point(&p, i, t * range(1.1, 2.0), v + 3);
+                    grazing |= 1 << c;
+                } else if (kind == 2) { /* a vertex at a point of ray j */
+                    ray_point(&p, j, t * range(0.9, 1.1), v + 3);
+                } else {
+                    for (int a = 0; a < 3; a++) v[3 + a] = v[a] + range(-1, 1) * width;
+                }
+                const float spread = kind == 3 ? 1e-4f * width : kind == 4 ? 10.0f * width : width;
+                for (int a = 0; a < 3; a++) {
+                    if (kind == 3) v[3 + a] = v[a] + range(-1, 1) * spread;
+                    v[6 + a] = v[a] + range(-1, 1) * spread;
+                }
+                if (kind != 1 && kind != 2)
+                    for (int a = 0; a < 3; a++) v[a] += range(-1, 1) * spread;
+                if (kind == 5) { /* beside the packet: moved by 2-4 of its widths, one way */
+                    const float m[3] = { range(-1, 1), range(-1, 1), range(-1, 1) }, f = range(2, 4) * width;
+                    for (int q = 0; q < 9; q++) v[q] += m[q % 3] * f;
+                }
+            }
+            rs_rays r = view(&p);
+            unsigned cu = 0, hit = 0;
+            if (fns[wi](&r, (size_t)n, t9, W, &cu, &hit) != 1) continue;
+            leaves++;
+            tris += (size_t)W;
+            culled += (size_t)__builtin_popcount(cu);
+            accepted += (size_t)__builtin_popcount(hit);
+            grazing_hit += (size_t)__builtin_popcount(hit & (unsigned)grazing);
+            if (cu & hit && wrong++ < 5) diag("W=%d scale %g: culled %#x, accepted %#x", W, scales[si], cu, hit);
+        }
+    ok(wrong == 0, "W=%d: the leaf cull never leaves out a triangle a ray's watertight test accepts (%zu leaves, "
+                   "%zu triangles: %zu culled, %zu accepted, %zu of them grazing an edge; %zu wrong)",
+       W, leaves, tris, culled, accepted, grazing_hit, wrong);
+    ok(leaves > 8000 && culled > tris / 10 && accepted > tris / 10 && grazing_hit > leaves / 10,
+       "W=%d: the trials exercise it (most packets take the cull; many triangles culled, many accepted, many "
+       "grazing hits)", W);
+    packet q;
+    make_packet(&q, P, 1.0, 1);
+    rs_rays r = view(&q);
+    unsigned cu, hit;
+    ok(fns[wi](&r, (size_t)P, t9_dummy(), W, &cu, &hit) == 0, "W=%d: rays from several origins: no cull", W);
+}
+
 int main(void)
 {
     for (int wi = 0; wi < 3; wi++) conservative(wi);
+    for (int wi = 0; wi < 3; wi++) cull_conservative(wi);
     return tap_done();
 }

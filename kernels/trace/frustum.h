@@ -47,6 +47,10 @@ typedef struct frustum {
        the largest direction component */
     float spread_o[3], spread_d[3];
     int across[2];
+    /* frustum_cull: 1 when every ray starts at one point (a pinhole camera's rays); the
+       box of the rays' directions and the largest magnitude of a component in it */
+    int one_origin;
+    float dlo[3], dhi[3], dmax;
 } frustum;
 
 /* Sets up the frustum of the valid lanes of r[0..FP_GROUPS) (valid[g]: their bits); 0 when
@@ -109,6 +113,15 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         dmin[a] = m0 < m1 ? m0 : m1; /* not fminf: without -ffinite-math-only GCC calls libm
                                         for it (NaN rules), three calls a packet */
     }
+    f->one_origin = f->spread_o[0] == 0.0f && f->spread_o[1] == 0.0f && f->spread_o[2] == 0.0f;
+    f->dmax = 0.0f;
+    for (int a = 0; a < 3; a++) { /* the directions from their inverses' range (one sign an axis) */
+        const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
+        f->dlo[a] = d0 < d1 ? d0 : d1;
+        f->dhi[a] = d0 < d1 ? d1 : d0;
+        const float m0 = __builtin_fabsf(d0), m1 = __builtin_fabsf(d1), m = m0 > m1 ? m0 : m1;
+        f->dmax = m > f->dmax ? m : f->dmax;
+    }
     const int major = dmin[0] >= dmin[1] && dmin[0] >= dmin[2] ? 0 : dmin[1] >= dmin[2] ? 1 : 2;
     f->across[0] = major == 0 ? 1 : 0;
     f->across[1] = major == 2 ? 1 : 2;
@@ -154,6 +167,54 @@ static inline unsigned frustum_narrow(const frustum *f, const wnode *nd, vfloat 
         narrow |= vmovemask(extent < vsplat(f->spread_o[a]) + t * vsplat(f->spread_d[a]));
     }
     return narrow;
+}
+
+/* The triangles of a leaf of count <= RS_W triangles (its structure-of-arrays block,
+ * scene.h, padded past its end) that no ray of a one-origin packet can hit (bits), by the
+ * edge functions (Plucker tests against the packet: the shared origin makes every edge a
+ * plane through it). For a ray from o with direction d the edge function of the edge (p,
+ * q) is the triple product ((p - o) x (q - o)) . d; the watertight test's U, V, W are the
+ * ray's three edge functions divided by one common factor (its dominant direction
+ * component, the axes ordered to keep the winding), and it accepts the triangle only
+ * where no two of them have opposite signs. A triangle is culled when one edge function
+ * is positive and another negative for every direction of the packet's box (f->dlo..dhi),
+ * each by a margin. Both start from the same floats p - o, q - o; to first order in the
+ * unit roundoff u = 2^-24, with A = |p - o|_1, B = |q - o|_1 (so that every sheared
+ * coordinate is at most A or B in magnitude, the shear constants being at most 1): the
+ * test's sheared coordinates are within 3uA (3uB) of their exact values, so its U is
+ * within 16uAB of the exact edge function over d[kz], i.e. U d[kz] within 16uAB dmax of
+ * it; the box, from the inverse directions, holds every ray's direction to within 2u of
+ * each component (4uAB dmax on the edge function); and this computation rounds by at
+ * most 12uAB dmax. The margin is 2^-16 AB dmax, 8 times the 32uAB dmax these add up to,
+ * so no ray the test accepts is culled; overflow gives inf or NaN, which culls nothing.
+ * For the watertight test only (Moller-Trumbore rounds otherwise); tests/test_frustum
+ * checks it against the test itself, grazing edges included. The records are the same:
+ * a culled triangle is one every test of it would reject. */
+static inline unsigned frustum_cull(const frustum *f, const float *block, uint32_t count)
+{
+    vfloat e[3][3], n1[3]; /* the vertices less the origin, their 1-norms; lanes: triangles */
+    for (int v = 0; v < 3; v++) {
+        for (int a = 0; a < 3; a++) e[v][a] = vload(block + (size_t)(3 * v + a) * count) - vsplat(f->o_near[a]);
+        n1[v] = vabs(e[v][0]) + vabs(e[v][1]) + vabs(e[v][2]);
+    }
+    const vfloat lo[3] = { vsplat(f->dlo[0]), vsplat(f->dlo[1]), vsplat(f->dlo[2]) };
+    const vfloat hi[3] = { vsplat(f->dhi[0]), vsplat(f->dhi[1]), vsplat(f->dhi[2]) };
+    const vfloat scale = vsplat(0x1p-16f * f->dmax);
+    vmask pos = vsplat(0.0f) != vsplat(0.0f), neg = pos;
+    for (int k = 0; k < 3; k++) {
+        const vfloat *a = e[k], *b = e[(k + 1) % 3];
+        const vfloat n[3] = { a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0] };
+        vfloat emin = vsplat(0.0f), emax = emin; /* the edge function's range over the box */
+        for (int c = 0; c < 3; c++) {
+            const vfloat x = n[c] * lo[c], y = n[c] * hi[c];
+            emin = emin + vmin(x, y);
+            emax = emax + vmax(x, y);
+        }
+        const vfloat margin = n1[k] * n1[(k + 1) % 3] * scale;
+        pos = pos | (emin > margin);
+        neg = neg | (emax < -margin);
+    }
+    return vmovemask(pos & neg) & (unsigned)((1ull << count) - 1u);
 }
 
 /* The largest tfar of the rays in bits of each group (-inf when none). */

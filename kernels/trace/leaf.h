@@ -18,17 +18,20 @@ typedef struct leaf_best {
     vint prim;
 } leaf_best;
 
-/* Returns the lanes that hit a triangle of the leaf. active = number of active lanes
+/* Returns the lanes that hit a triangle of the leaf, but for the triangles in skip (bit k:
+   the leaf's triangle k, k < 32; 0: none skipped). active = number of active lanes
    (for the counters). perm: NULL, or the watertight axes (kx, ky, kz) shared by every lane,
    in which case r has the identity axes and its origin permuted (r->ox = origin[kx], ...),
    and each triangle's coordinates are permuted the same way before the test: the same
    selections per lane, made once per triangle instead. */
 static inline __attribute__((always_inline)) vmask
 leaf_intersect_perm(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes, int mt,
-                    int any, int active, rs_stats *st, vfloat *tf, leaf_best *best, const int *perm)
+                    int any, int active, rs_stats *st, vfloat *tf, leaf_best *best, const int *perm,
+                    unsigned skip)
 {
     vmask hitany = lanes & vnot(lanes);
     for (uint32_t k = first; k < first + count; k++) {
+        if (skip && k - first < 32 && (skip >> (k - first) & 1u)) continue;
         vfloat t = vsplat(0.0f), u = t, v = t;
         float p[9];
         rs_tri_load(s, first, count, k - first, p);
@@ -97,35 +100,44 @@ static inline int shared_perm(const vray *r, vmask lanes, vray *p, int perm[3])
 }
 
 /* leaf_intersect_perm (watertight) for lanes the caller knows to share the watertight
-   axes perm[] (a packet whose rays all share them: no check per leaf visit). */
+   axes perm[] (a packet whose rays all share them: no check per leaf visit), without the
+   triangles in skip. */
 static inline vmask leaf_intersect_axes(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
                                         vmask lanes, int any, int active, rs_stats *st, vfloat *tf,
-                                        leaf_best *best, const int *perm)
+                                        leaf_best *best, const int *perm, unsigned skip)
 {
     vray p;
     permuted_ray(r, perm, &p);
-    return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
+    return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm, skip);
 }
 
 /* leaf_intersect_perm, taking the shared-permutation path when every active lane of r has
-   the same watertight axes (shared_perm). Moller-Trumbore has no axes and takes the plain
-   path. */
-static inline vmask leaf_intersect_shared(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
-                                          vmask lanes, int mt, int any, int active, rs_stats *st, vfloat *tf,
-                                          leaf_best *best)
+   the same watertight axes (shared_perm), without the triangles in skip. Moller-Trumbore
+   has no axes and takes the plain path. */
+static inline vmask leaf_intersect_shared_skip(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
+                                               vmask lanes, int mt, int any, int active, rs_stats *st, vfloat *tf,
+                                               leaf_best *best, unsigned skip)
 {
     vray p;
     int perm[3];
     if (!mt && shared_perm(r, lanes, &p, perm))
-        return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm);
-    return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL);
+        return leaf_intersect_perm(s, first, count, &p, lanes, 0, any, active, st, tf, best, perm, skip);
+    return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL, skip);
+}
+
+/* leaf_intersect_shared_skip skipping none. */
+static inline vmask leaf_intersect_shared(const rs_scene *s, uint32_t first, uint32_t count, const vray *r,
+                                          vmask lanes, int mt, int any, int active, rs_stats *st, vfloat *tf,
+                                          leaf_best *best)
+{
+    return leaf_intersect_shared_skip(s, first, count, r, lanes, mt, any, active, st, tf, best, 0u);
 }
 
 /* leaf_intersect_perm without a shared permutation. */
 static inline vmask leaf_intersect(const rs_scene *s, uint32_t first, uint32_t count, const vray *r, vmask lanes,
                                    int mt, int any, int active, rs_stats *st, vfloat *tf, leaf_best *best)
 {
-    return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL);
+    return leaf_intersect_perm(s, first, count, r, lanes, mt, any, active, st, tf, best, NULL, 0u);
 }
 
 #endif /* RS_LEAF_H */

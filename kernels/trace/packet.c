@@ -87,7 +87,7 @@ traverse(const rs_scene *s, const rs_node *nodes, const vray *r, const vray *pr,
             if (nd->count > 0) {
                 if (shared_axes)
                     leaf_intersect_perm(s, nd->index, nd->count, pr, lanes_of(bits), 0, any, active, st, tf, best,
-                                        perm);
+                                        perm, 0u);
                 else
                     leaf_intersect_shared(s, nd->index, nd->count, r, lanes_of(bits), mt, any, active, st, tf,
                                           best);

@@ -161,16 +161,21 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                 RS_COUNT(st, nodes_active, n);
                 packet_leaf_pairs(s, f.child, f.count, r, bits, pairs_perm, any, st, tf, best);
             } else {
+                /* group by group, but for the leaf's triangles no ray of the packet can hit
+                   (frustum_cull) */
+                const unsigned skip = !mt && fr->one_origin && f.count <= RS_W
+                                          ? frustum_cull(fr, s->tri + 9 * (size_t)f.child, f.count) : 0u;
+                if (skip == (unsigned)((1ull << f.count) - 1u)) continue;
                 for (int g = 0; g < FP_GROUPS; g++) {
                     if (!bits[g]) continue;
                     const int active = __builtin_popcount(bits[g]);
                     RS_COUNT(st, nodes_active, active);
                     if (axes)
                         leaf_intersect_axes(s, f.child, f.count, &r[g], lanes_of(bits[g]), any, active, st, &tf[g],
-                                            &best[g], axes_all);
+                                            &best[g], axes_all, skip);
                     else
-                        leaf_intersect_shared(s, f.child, f.count, &r[g], lanes_of(bits[g]), mt, any, active, st,
-                                              &tf[g], &best[g]);
+                        leaf_intersect_shared_skip(s, f.child, f.count, &r[g], lanes_of(bits[g]), mt, any, active,
+                                                   st, &tf[g], &best[g], skip);
                 }
             }
             if (any)
