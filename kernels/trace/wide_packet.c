@@ -165,7 +165,7 @@ static void trace_frustum(const rs_scene *s, const rs_wbvh *t, const vray *r, co
                    (frustum_cull) */
                 const unsigned skip = !mt && fr->one_origin && f.count <= RS_W
                                           ? frustum_cull(fr, s->tri + 9 * (size_t)f.child, f.count) : 0u;
-                if (skip == (unsigned)((1ull << f.count) - 1u)) continue;
+                if (skip && skip == (unsigned)((1ull << f.count) - 1u)) continue; /* (skip: count <= W) */
                 for (int g = 0; g < FP_GROUPS; g++) {
                     if (!bits[g]) continue;
                     const int active = __builtin_popcount(bits[g]);
