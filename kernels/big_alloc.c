@@ -1,12 +1,14 @@
-/* Large blocks the library fills once and hands on (rs_trace_all_list's packed records):
- * aligned to 2 MiB and marked for transparent huge pages (madvise(MADV_HUGEPAGE), where the
- * system has them in "madvise" mode, as Debian's kernels do), so that their first touch
- * costs one fault per 2 MiB instead of one per 4 KiB page. */
+/* Large blocks (big_alloc.h: the scene's triangles and wide trees, a stream call's
+ * workspace, rs_trace_all_list's packed records): aligned to 2 MiB and marked for
+ * transparent huge pages (madvise(MADV_HUGEPAGE), where the system has them in "madvise"
+ * mode, as Debian's kernels do), so that their first touch costs one fault per 2 MiB
+ * instead of one per 4 KiB page, and a walk over them one TLB entry per 2 MiB. */
 #define _DEFAULT_SOURCE /* madvise */
+#include <stdint.h>
 #include <stdlib.h>
 #include <sys/mman.h>
 
-#include "kernels.h"
+#include "big_alloc.h"
 
 enum { HUGE_PAGE = 2 << 20, HUGE_FROM = 4 << 20 };
 

@@ -25,6 +25,7 @@
 #ifndef RS_KERNELS_H
 #define RS_KERNELS_H
 
+#include "big_alloc.h"
 #include "scene.h"
 
 /* What a kernel needs to know from rs_options, resolved and validated by api.c. */
@@ -120,9 +121,6 @@ typedef struct rs_hit_buf {
     size_t size, cap;
 } rs_hit_buf;
 
-/* A block of at least `bytes` bytes that free() releases, or NULL: for large blocks
-   written once (big_alloc.c: 2 MiB aligned, huge pages advised). */
-void *rs_big_alloc(size_t bytes);
 
 /* Room for `more` records past b->size; 0 when out of memory (b unchanged). api_all.c. */
 int rs_hit_buf_reserve(rs_hit_buf *b, size_t more);

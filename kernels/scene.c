@@ -2,6 +2,7 @@
  * kept triangles in leaf order, each leaf's as one structure-of-arrays block (scene.h). */
 #define _POSIX_C_SOURCE 199309L /* clock_gettime */
 #include "clock.h"
+#include "big_alloc.h"
 #include "scene.h"
 
 #include <math.h>
@@ -165,7 +166,10 @@ rs_status rs_scene_create(const rs_mesh *mesh, const rs_build_options *opt, rs_s
     if (rc != 0) { free(kept); rs_scene_destroy(s); return RS_ERR_NO_MEMORY; }
 
     s->tri_count = m;
-    s->tri = m ? calloc(9 * m + RS_TRI_PAD, sizeof(float)) : NULL;
+    s->tri = m ? rs_big_alloc((9 * m + RS_TRI_PAD) * sizeof(float)) : NULL;
+    /* on huge pages when large (big_alloc.h); every leaf's block is written below, the pad
+       is zeroed here */
+    if (s->tri) memset(s->tri + 9 * m, 0, RS_TRI_PAD * sizeof(float));
     s->tri_prim = m ? malloc(m * sizeof(uint32_t)) : NULL;
     if (m && (!s->tri || !s->tri_prim)) {
         free(kept); rs_bvh_free(&bvh); rs_scene_destroy(s);

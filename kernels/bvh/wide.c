@@ -1,7 +1,9 @@
 /* Collapse of the binary BVH into wide nodes (see wide.h). */
 #include "wide.h"
+#include "../big_alloc.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -68,7 +70,14 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
     /* every wide node but the root stands for a distinct binary inner node */
     size_t cap = node_count / 2 + 2;
     size_t bytes = cap * words * sizeof(uint32_t);
-    uint32_t *w = aligned_alloc(64, (bytes + 63) / 64 * 64);
+    /* 64-byte aligned (wide.h); a large tree on huge pages (big_alloc.h: 2 MiB aligned,
+       unless that failed and malloc's block came instead) */
+    uint32_t *w = bytes >= ((size_t)4 << 20) ? rs_big_alloc(bytes) : NULL;
+    if (w && ((uintptr_t)w & 63u)) {
+        free(w);
+        w = NULL;
+    }
+    if (!w) w = aligned_alloc(64, (bytes + 63) / 64 * 64);
     /* pending (binary node, wide node) pairs; at most one per wide node */
     uint32_t *todo = malloc(2 * cap * sizeof(uint32_t));
     if (!w || !todo) { free(w); free(todo); return -1; }

@@ -87,7 +87,7 @@ static int ws_init(stream_ws *w, size_t cap)
     const size_t stride = cap + RS_W;
     w->cap = cap;
     w->gifts_out = NULL;
-    w->block = malloc((WS_DONE * stride + stride / 32 + 1) * sizeof(float));
+    w->block = rs_big_alloc((WS_DONE * stride + stride / 32 + 1) * sizeof(float));
     w->pool_cap = 4 * stride;
     w->pool = malloc(w->pool_cap * sizeof(int32_t));
     if (!w->block || !w->pool) return -1;
