@@ -93,7 +93,7 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
     /* without branches on the signs, which vary from packet to packet (every reduction
        is needed either way) */
     int ok = f->tnear >= 0.0f;
-    float dmin[3]; /* per axis, the smallest direction component's magnitude */
+    float dmin[3], dmaxa[3]; /* per axis, the smallest and largest direction component's magnitude */
     for (int a = 0; a < 3; a++) {
         const float lo = vhmin(ilo[a]), hi = vhmax(ihi[a]), olo = vhmin(omin[a]), ohi = vhmax(omax[a]);
         const int n = hi < 0.0f;
@@ -112,16 +112,14 @@ static inline int frustum_setup(const vray *r, const unsigned *valid, frustum *f
         const float m0 = __builtin_fabsf(d0), m1 = __builtin_fabsf(d1);
         dmin[a] = m0 < m1 ? m0 : m1; /* not fminf: without -ffinite-math-only GCC calls libm
                                         for it (NaN rules), three calls a packet */
-    }
-    f->one_origin = f->spread_o[0] == 0.0f && f->spread_o[1] == 0.0f && f->spread_o[2] == 0.0f;
-    f->dmax = 0.0f;
-    for (int a = 0; a < 3; a++) { /* the directions from their inverses' range (one sign an axis) */
-        const float d0 = 1.0f / f->inv_lo[a], d1 = 1.0f / f->inv_hi[a];
+        /* the box of the directions (one sign an axis), for frustum_cull */
         f->dlo[a] = d0 < d1 ? d0 : d1;
         f->dhi[a] = d0 < d1 ? d1 : d0;
-        const float m0 = __builtin_fabsf(d0), m1 = __builtin_fabsf(d1), m = m0 > m1 ? m0 : m1;
-        f->dmax = m > f->dmax ? m : f->dmax;
+        dmaxa[a] = m0 > m1 ? m0 : m1;
     }
+    f->one_origin = f->spread_o[0] == 0.0f && f->spread_o[1] == 0.0f && f->spread_o[2] == 0.0f;
+    f->dmax = dmaxa[0] > dmaxa[1] ? dmaxa[0] : dmaxa[1];
+    f->dmax = dmaxa[2] > f->dmax ? dmaxa[2] : f->dmax;
     const int major = dmin[0] >= dmin[1] && dmin[0] >= dmin[2] ? 0 : dmin[1] >= dmin[2] ? 1 : 2;
     f->across[0] = major == 0 ? 1 : 0;
     f->across[1] = major == 2 ? 1 : 2;
