@@ -10,11 +10,11 @@
 
 #include "big_alloc.h"
 
-enum { HUGE_PAGE = 2 << 20, HUGE_FROM = 4 << 20 };
+enum { HUGE_PAGE = 2 << 20 };
 
 void *rs_big_alloc(size_t bytes)
 {
-    if (bytes < HUGE_FROM || bytes > SIZE_MAX - HUGE_PAGE) return malloc(bytes ? bytes : 1);
+    if (bytes < RS_BIG_ALLOC_FROM || bytes > SIZE_MAX - HUGE_PAGE) return malloc(bytes ? bytes : 1);
     const size_t size = (bytes + HUGE_PAGE - 1) / HUGE_PAGE * HUGE_PAGE;
     void *p = aligned_alloc(HUGE_PAGE, size);
     if (!p) return malloc(bytes); /* no aligned block to be had: a plain one */

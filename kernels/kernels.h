@@ -121,7 +121,6 @@ typedef struct rs_hit_buf {
     size_t size, cap;
 } rs_hit_buf;
 
-
 /* Room for `more` records past b->size; 0 when out of memory (b unchanged). api_all.c. */
 int rs_hit_buf_reserve(rs_hit_buf *b, size_t more);
 

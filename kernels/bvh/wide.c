@@ -72,7 +72,7 @@ int rs_wbvh_build(const rs_node *nodes, size_t node_count, unsigned n, const flo
     size_t bytes = cap * words * sizeof(uint32_t);
     /* 64-byte aligned (wide.h); a large tree on huge pages (big_alloc.h: 2 MiB aligned,
        unless that failed and malloc's block came instead) */
-    uint32_t *w = bytes >= ((size_t)4 << 20) ? rs_big_alloc(bytes) : NULL;
+    uint32_t *w = bytes >= RS_BIG_ALLOC_FROM ? rs_big_alloc(bytes) : NULL;
     if (w && ((uintptr_t)w & 63u)) {
         free(w);
         w = NULL;
