@@ -113,7 +113,7 @@ static int all_stream(stream_ws *w, const rs_scene *s, const rs_wbvh *t, const r
                       int robust, int mt, int once, const stream_sinks *o)
 {
     if (pool_reserve(w, 0, n)) return -1;
-    const size_t nv = setup_stream(w, rays, b, n, w->pool);
+    const size_t nv = setup_stream(w, rays, b, n, w->pool, robust, mt);
     if (nv == 0) return 0;
     /* each level of the tree leaves at most W - 1 visits behind */
     all_visit stack[RS_BVH_MAX_DEPTH * (RS_W - 1) + 2];

@@ -46,8 +46,11 @@ static inline void store_records(float *rec, const vfloat f[8], float *lrec, con
 }
 
 /* Sets up rays [b, b+n) into the workspace; returns the number of valid rays, whose
-   indices are written to idx (in order). */
-static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx)
+   indices are written to idx (in order). The regions only one test reads are written for
+   it alone: the direction (dx dy dz) for the Moller-Trumbore leaf test (mt), origin *
+   (1 / direction) (oix oiy oiz) for the fast box test (!robust); with the defaults
+   (watertight, robust) those 24 bytes a ray are left untouched (not read, not cached). */
+static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n, int32_t *idx, int robust, int mt)
 {
     size_t k = 0;
     memset(w->done, 0, (n / 32 + 1) * sizeof(uint32_t));
@@ -55,8 +58,8 @@ static size_t setup_stream(stream_ws *w, const rs_rays *rays, size_t b, size_t n
         int m = n - i < (size_t)RS_W ? (int)(n - i) : RS_W;
         vray r;
         vmask ok = ray_load_group(rays, b + i, m, &r);
-        vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz);
-        vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz);
+        if (mt) { vstore(w->dx + i, r.dx); vstore(w->dy + i, r.dy); vstore(w->dz + i, r.dz); }
+        if (!robust) { vstore(w->oix + i, r.oix); vstore(w->oiy + i, r.oiy); vstore(w->oiz + i, r.oiz); }
         vint kp = r.kx | (r.ky << 2) | (r.kz << 4);
         vstore(w->tscale + i, r.tscale);
         const vfloat rf[REC_FLOATS] = { r.ox, r.oy, r.oz, r.tnear, r.ix, r.iy, r.iz, r.tfar }; /* enum rec_field */

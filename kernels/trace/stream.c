@@ -88,7 +88,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
     size_t top = 0;
     if (pool_reserve(w, 0, 2 * n)) return -1;
     /* indices of the valid rays, then the root's substream after them */
-    size_t nv = setup_stream(w, rays, b, n, w->pool);
+    size_t nv = setup_stream(w, rays, b, n, w->pool, robust, mt);
     if (cfg->nodes && nv > 0) {
         frame stack[RS_BVH_MAX_DEPTH + 2];
         int sp = 0;

@@ -341,7 +341,7 @@ static int trace_stream(stream_ws *w, const rs_scene *s, const rs_rays *rays, si
                         rs_hit *hits, const rs_trace_cfg *cfg, int any, rs_stats *st)
 {
     if (pool_reserve(w, 0, n)) return -1;
-    size_t nv = setup_stream(w, rays, b, n, w->pool);
+    size_t nv = setup_stream(w, rays, b, n, w->pool, cfg->robust, cfg->isect == RS_ISECT_MOLLER_TRUMBORE);
     if (cfg->wide && nv > 0) {
         visit *stack = malloc(STACK_CAP * sizeof *stack);
         if (!stack) return -1;

@@ -24,13 +24,18 @@ typedef struct one_ray {
     vfloat dx, dy, dz;     /* direction (Moller-Trumbore) */
 } one_ray;
 
-static inline void load_one(const stream_ws *w, int32_t j, one_ray *r)
+/* The fields only one test reads (oix oiy oiz: the fast box test, !robust; dx dy dz:
+   Moller-Trumbore, mt) are loaded for it alone, as setup_stream writes them; else zero. */
+static inline void load_one(const stream_ws *w, int32_t j, int robust, int mt, one_ray *r)
 {
     const float *q = ws_rec(w, j, REC_OX);
     r->ox = vsplat(q[REC_OX]); r->oy = vsplat(q[REC_OY]); r->oz = vsplat(q[REC_OZ]); r->tnear = vsplat(q[REC_TNEAR]);
     r->ix = vsplat(q[REC_IX]); r->iy = vsplat(q[REC_IY]); r->iz = vsplat(q[REC_IZ]);
     r->nonneg = q[REC_TNEAR] >= 0.0f;
-    r->oix = vsplat(w->oix[j]); r->oiy = vsplat(w->oiy[j]); r->oiz = vsplat(w->oiz[j]);
+    const vfloat zero = vsplat(0.0f);
+    r->oix = robust ? zero : vsplat(w->oix[j]);
+    r->oiy = robust ? zero : vsplat(w->oiy[j]);
+    r->oiz = robust ? zero : vsplat(w->oiz[j]);
     for (int a = 0; a < 3; a++) {
         int neg = q[REC_IX + a] < 0.0f;
         r->plane[2 * a] = neg ? 3 + a : a;
@@ -42,7 +47,9 @@ static inline void load_one(const stream_ws *w, int32_t j, one_ray *r)
     r->k[0] = kp & 3; r->k[1] = (kp >> 2) & 3; r->k[2] = (kp >> 4) & 3;
     for (int a = 0; a < 3; a++) r->po[a] = vsplat(q[r->k[a]]);
     r->sx = vsplat(e[LREC_SX]); r->sy = vsplat(e[LREC_SY]); r->sz = vsplat(e[LREC_SZ]);
-    r->dx = vsplat(w->dx[j]); r->dy = vsplat(w->dy[j]); r->dz = vsplat(w->dz[j]);
+    r->dx = mt ? vsplat(w->dx[j]) : zero;
+    r->dy = mt ? vsplat(w->dy[j]) : zero;
+    r->dz = mt ? vsplat(w->dz[j]) : zero;
 }
 
 /* The ray against the W children of node nd: hit mask and entry distances. */
@@ -117,7 +124,7 @@ static void trace_one(stream_ws *w, const rs_scene *s, const rs_wbvh *t, int32_t
                       int robust, int mt, int any, rs_stats *st)
 {
     one_ray r;
-    load_one(w, j, &r);
+    load_one(w, j, robust, mt, &r);
     float tfar = *ws_rec(w, j, REC_TFAR);
     float bt = 0.0f, bu = 0.0f, bv = 0.0f;
     int32_t bp = (int32_t)RS_INVALID;
