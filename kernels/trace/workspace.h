@@ -41,8 +41,9 @@ enum lrec_field {
 /* The workspace block: one allocation of regions, each a whole number of strides
    (stride = capacity + RS_W floats, the padding for a last partial group), in this order:
      region        strides       holds (per ray of the stream)
-     dx dy dz      3             scaled direction (Moller-Trumbore leaf test)
-     oix oiy oiz   3             origin * (1 / direction) (fast box test)
+     dx dy dz      3             scaled direction (Moller-Trumbore leaf test; written and
+                                 read only when that test runs: setup_stream)
+     oix oiy oiz   3             origin * (1 / direction) (fast box test; likewise)
      tscale        1             t_caller = t_scaled * tscale
      ht hu hv      3             best hit so far: scaled t, u, v
      prim          1             its triangle (int32; RS_INVALID: none)
