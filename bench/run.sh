@@ -77,7 +77,11 @@ sh bench/distributed.sh "$BUILD" "$OUT" "$MPI_SCENE" "$MPI_RES" "$MPI_SPP" "$MPI
 # threads (rbest, ebest), and every backend's Mrays/s at each thread count (v)
 THREADS_AWK='NR > 1 && $2 == "diffuse" && $3 == "closest" { gsub(/"/, "", $1); s = $1;
     if (!(s in seen)) { seen[s] = 1; order[++n] = s }
-    v[$4, s, $5] = $7; if (!(($4, s) in bk)) { bk[$4, s] = 1; names[s] = names[s] " " $4 } }
+    v[$4, s, $5] = $7; rounds[$4, s, $5] = $15; if (!(($4, s) in bk)) { bk[$4, s] = 1; names[s] = names[s] " " $4 } }
+  function paired(b, s,   a1, a2, k, m, i, j, x, g) { k = split(rounds[b, s, 1], a1, ";"); split(rounds[b, s, 2], a2, ";"); m = 0;
+    for (i = 1; i <= k; i++) if (a1[i] > 0) { x = a2[i] / a1[i]; for (j = ++m; j > 1 && g[j - 1] > x; j--) g[j] = g[j - 1]; g[j] = x }
+    if (m == 0) return "-";
+    return sprintf("%.2f (%.2f..%.2f)", m % 2 ? g[(m + 1) / 2] : (g[m / 2] + g[m / 2 + 1]) / 2, g[1], g[m]) }
   function pick(s, prefix,   k, m, b, best) { m = split(names[s], k, " "); best = 0; b = "";
     for (i2 = 1; i2 <= m; i2++) if (index(k[i2], prefix) == 1 && ((k[i2], s, 1) in v) && v[k[i2], s, 2] > best) { best = v[k[i2], s, 2]; b = k[i2] }
     return b }
@@ -277,13 +281,13 @@ awk -F, 'NR > 1 { if (!($1 in st)) { st[$1] = 1; tr[++n] = $1 } if (!($2 in ss))
   END { printf "| forest triangles |"; for (j = 1; j <= m; j++) printf " stream %s |", sz[j]; printf "\n|---|"; for (j = 1; j <= m; j++) printf "---|"; printf "\n";
     for (i = 1; i <= n; i++) { printf "| %s |", tr[i]; for (j = 1; j <= m; j++) printf " %.1f |", v[tr[i], sz[j]]; printf "\n" } }' "$OUT/scaling_stream.csv"
 echo
-echo "Threads, diffuse closest hit (from section 2): the best raysift backend and the best Embree call at 2 threads among those timed at both thread counts, each at 1 and 2 threads. Target (issue 16): raysift's 2-thread gain at least Embree's. Model: a call's rays go to the threads as whole streams (stream and wide kernels) or 1,024-ray chunks (packet kernels), taken dynamically; no counter, lock or shared write on the hot path (the statistics variant adds each thread's counters once, atomically, at the end), so more threads stay busy while there are at least as many streams as threads; 16 or 64 threads need calls of at least that many streams (the stream size then shrinks to fit: equal streams, a multiple of the threads)."
+echo "Threads, diffuse closest hit (from section 2): the best raysift backend and the best Embree call at 2 threads among those timed at both thread counts, each at 1 and 2 threads. Gain: the 2-thread median over the 1-thread median; per round: the median of the two rows' ratio within each round (they run in the same rounds, seconds apart), lowest..highest beside it. Target (issue 16): raysift's 2-thread gain at least Embree's (judged on the gain). Model: a call's rays go to the threads as whole streams (stream and wide kernels) or 1,024-ray chunks (packet kernels), taken dynamically; no counter, lock or shared write on the hot path (the statistics variant adds each thread's counters once, atomically, at the end), so more threads stay busy while there are at least as many streams as threads; 16 or 64 threads need calls of at least that many streams (the stream size then shrinks to fit: equal streams, a multiple of the threads)."
 echo
-echo "| scene | raysift best | 1 thread | 2 threads | gain | Embree best | 1 thread | 2 threads | gain | target |"
-echo "|---|---|---|---|---|---|---|---|---|---|"
+echo "| scene | raysift best | 1 thread | 2 threads | gain | per round | Embree best | 1 thread | 2 threads | gain | per round | target |"
+echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 awk -F, "$THREADS_AWK"'END { picks(); for (i = 1; i <= n; i++) { s = order[i]; r1 = v[rb[s], s, 1]; e1 = v[eb[s], s, 1];
     gr = r1 > 0 ? rbest[s] / r1 : 0; ge = e1 > 0 ? ebest[s] / e1 : 0;
-    printf "| %s | %s | %.2f | %.2f | %.2f | %s | %.2f | %.2f | %.2f | %s |\n", s, rb[s], r1, rbest[s], gr, eb[s], e1, ebest[s], ge, (gr >= ge ? "met" : "missed") } }' "$OUT/throughput.csv"
+    printf "| %s | %s | %.2f | %.2f | %.2f | %s | %s | %.2f | %.2f | %.2f | %s | %s |\n", s, rb[s], r1, rbest[s], gr, paired(rb[s], s), eb[s], e1, ebest[s], ge, paired(eb[s], s), (gr >= ge ? "met" : "missed") } }' "$OUT/throughput.csv"
 echo
 echo "| stream length | raysift wide ns/ray (1 thread, $LEN_SCENE diffuse rays) |"
 echo "|---|---|"
