@@ -293,6 +293,53 @@ static void check_any_everywhere(const char *scene, const rs_scene *s, const ray
     free(h);
 }
 
+/* The wide kernel's single-ray phase against its stream phase, in every test and box mode
+   (watertight and Moller-Trumbore, robust and fast box tests), substreams of fewer than
+   64 rays, or every ray from the root, one ray at a time (single_below 64, SIZE_MAX)
+   against none (1). Robust box tests: every box holding a ray's closest hit is entered
+   whatever the order, so the closest hits are the same records byte for byte. The fast
+   box test can miss a box at its rounding boundary, and the two phases meet boxes in
+   other orders, with other tfar at each test: there at most one ray in a hundred may get
+   another record (measured: at most 19 of 20,000, the conference's random rays; 0-5 on
+   the other scenes). Each mode's rays carry what only that mode reads (the direction for
+   Moller-Trumbore, origin * (1 / direction) for the fast box test: kernels/trace/setup.h);
+   a single-ray phase that read zeros for the latter gave 193-4,993 of proc:room's 8,000
+   rays other records (2.4-62 %). */
+static void check_phases(const char *scene, const rs_scene *s, const ray_buffer *rb)
+{
+    rs_rays rays = ray_buffer_view(rb);
+    const size_t n = rb->count < 20000 ? rb->count : 20000;
+    rs_hit *ref = malloc(n * sizeof *ref), *h = malloc(n * sizeof *h);
+    const size_t below[2] = { 64, SIZE_MAX };
+    size_t bad = 0, runs = 0, most_fast = 0;
+    for (int wi = 0; wi < 3; wi++)
+        for (int isect = 0; isect < 2; isect++)
+            for (int rob = 0; rob < 2; rob++) {
+                rs_options o;
+                rs_options_default(&o);
+                o.kernel = RS_KERNEL_WIDE;
+                o.width = widths[wi];
+                o.isect = (rs_isect)isect;
+                o.robust_bounds = rob;
+                o.single_below = 1;
+                rs_trace_closest(s, &rays, n, ref, &o);
+                for (int b = 0; b < 2; b++) {
+                    o.single_below = below[b];
+                    rs_trace_closest(s, &rays, n, h, &o);
+                    size_t d = 0;
+                    for (size_t i = 0; i < n; i++) d += memcmp(&ref[i], &h[i], sizeof *h) != 0;
+                    if (!rob && d > most_fast) most_fast = d;
+                    bad += rob ? d != 0 : d * 100 > n;
+                    runs++;
+                }
+            }
+    ok(bad == 0, "%s: wide kernel's closest hit, every width and test, single-ray phase below 64 rays and from the "
+       "root against the stream phase: robust boxes the same records byte for byte, fast boxes at most 1 in 100 "
+       "rays other (%zu rays; %zu of %zu runs off; fast boxes: at most %zu rays other)", scene, n, bad, runs, most_fast);
+    free(ref);
+    free(h);
+}
+
 /* rs_packet_chunk's contract: whole quanta (whole packets), at least one, and about
    RS_CHUNKS_PER_THREAD chunks a thread (at most that many, plus one, a thread). */
 static void check_chunk_rule(void)
@@ -330,6 +377,7 @@ static void check_scene(const char *arg, size_t nrandom, int res)
     if (strncmp(arg, "proc:", 5) == 0) check_threads(arg, s, &rb); /* a property of the chunks, not the scene */
     check_closest_everywhere(arg, s, &rb);
     check_any_everywhere(arg, s, &rb);
+    check_phases(arg, s, &rb);
     free(er);
     ray_buffer_free(&rb);
     if (sd.has_camera) {
